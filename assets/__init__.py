@@ -1,0 +1,1 @@
+"""MJCF scenes of the lab, shipped inside grasplab as grasplab.assets."""
