@@ -20,6 +20,8 @@
     <global offwidth="1280" offheight="960"/>
     <quality shadowsize="2048"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/>
+    <scale contactwidth="0.006" contactheight="0.002" forcewidth="0.003" framelength="0.05"/>
+    <map force="0.004"/>
   </visual>
 
   <asset>
@@ -107,7 +109,7 @@
       </body>
     </body>
 
-    <camera name="front" pos="0.5 -0.75 0.78" xyaxes="1 0 0 0 0.4 0.92" fovy="45"/>
+    <camera name="front" pos="0.5 -1.0 0.85" xyaxes="1 0 0 0 0.287 0.958" fovy="45"/>
     <camera name="side" pos="1.2 0 0.65" xyaxes="0 1 0 -0.275 0 0.962" fovy="45"/>
     <camera name="top" pos="0.5 0 1.2" xyaxes="1 0 0 0 1 0" fovy="45"/>
   </worldbody>

@@ -1,0 +1,145 @@
+"""Offscreen frames of the lab: target frames as RGB triads, the gripper frame, contacts.
+
+Use :class:`GraspRenderer` as a context manager so its OpenGL context is freed when the cell
+ends, even when the cell fails::
+
+    with GraspRenderer(model) as renderer:
+        image = renderer.render(data, poses=[pre_grasp, grasp])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import lru_cache
+
+from grasplab import _gl  # noqa: F401  (must run before mujoco is imported)
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from grasplab.kinematics import quat_to_mat  # noqa: E402
+
+AXIS_RGBA = ((1.0, 0.0, 0.0, 1.0), (0.0, 1.0, 0.0, 1.0), (0.0, 0.0, 1.0, 1.0))
+
+
+class RenderingUnavailable(RuntimeError):
+    """Offscreen OpenGL could not start; the message says what to install."""
+
+
+@lru_cache(maxsize=1)
+def rendering_available() -> tuple[bool, str]:
+    """Whether offscreen rendering works here, and if not, what to do about it."""
+    try:
+        with GraspRenderer(mujoco.MjModel.from_xml_string("<mujoco/>"), width=16, height=16, camera=-1):
+            pass
+    except RenderingUnavailable as exc:
+        return False, str(exc)
+    return True, ""
+
+
+class GraspRenderer:
+    """Renders the lab scene offscreen, with pose triads and contact forces drawn in.
+
+    Args:
+        model: the scene.
+        width, height: image size in pixels (at most the model's offscreen buffer, 1280 x 960).
+        camera: name or id of the camera to look through (-1 is the free camera).
+        show_contacts: draw contact points and contact force arrows.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        *,
+        width: int = 640,
+        height: int = 480,
+        camera: str | int = "front",
+        show_contacts: bool = True,
+    ) -> None:
+        self._renderer = None
+        self.model = model
+        self.camera = camera
+        try:
+            self._renderer = mujoco.Renderer(model, height=height, width=width)
+        except Exception as exc:  # noqa: BLE001 - any GL failure means the same thing here
+            raise RenderingUnavailable(f"{_gl.OSMESA_HELP} (MuJoCo said: {exc})") from exc
+        self.option = mujoco.MjvOption()
+        self.option.flags[mujoco.mjtVisFlag.mjVIS_CONTACTPOINT] = show_contacts
+        self.option.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = show_contacts
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(width, height) in pixels."""
+        return self._renderer.width, self._renderer.height
+
+    def _add_axis(self, origin: np.ndarray, direction: np.ndarray, length: float, radius: float, rgba) -> None:
+        scene = self._renderer.scene
+        if scene.ngeom >= scene.maxgeom:
+            return
+        geom = scene.geoms[scene.ngeom]
+        origin = np.asarray(origin, dtype=float)
+        tip = origin + length * np.asarray(direction, dtype=float) / np.linalg.norm(direction)
+        mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
+                            np.asarray(rgba, dtype=np.float32))
+        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_CAPSULE, radius, origin, tip)
+        geom.emission = 1.0
+        scene.ngeom += 1
+
+    def add_triad(self, pose: np.ndarray, *, length: float = 0.06, radius: float = 0.004) -> None:
+        """Draw the frame of ``pose`` (7,) [x, y, z, qw, qx, qy, qz]: x red, y green, z blue."""
+        pose = np.asarray(pose, dtype=float)
+        rot = quat_to_mat(pose[3:])
+        for axis in range(3):
+            self._add_axis(pose[:3], rot[:, axis], length, radius, AXIS_RGBA[axis])
+
+    def render(
+        self,
+        data: mujoco.MjData,
+        *,
+        poses: Sequence[np.ndarray] = (),
+        show_gripper_frame: bool = True,
+        camera: str | int | None = None,
+    ) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 of ``data``, with a triad per target pose."""
+        self._renderer.update_scene(data, camera=self.camera if camera is None else camera,
+                                    scene_option=self.option)
+        for pose in poses:
+            self.add_triad(pose)
+        if show_gripper_frame and self.model.nbody > 1:
+            body = self.model.body("gripper_base").id
+            self.add_triad(np.concatenate([data.xpos[body], data.xquat[body]]), length=0.04, radius=0.0025)
+        return self._renderer.render()
+
+    def depth(self, data: mujoco.MjData, *, camera: str | int | None = None) -> np.ndarray:
+        """A depth image (height, width) in metres along the camera's view axis."""
+        self._renderer.enable_depth_rendering()
+        try:
+            self._renderer.update_scene(data, camera=self.camera if camera is None else camera)
+            return self._renderer.render().copy()
+        finally:
+            self._renderer.disable_depth_rendering()
+
+    def segmentation(self, data: mujoco.MjData, *, camera: str | int | None = None) -> np.ndarray:
+        """Geom ids (height, width) int of what each pixel sees (-1 for background)."""
+        self._renderer.enable_segmentation_rendering()
+        try:
+            self._renderer.update_scene(data, camera=self.camera if camera is None else camera)
+            seg = self._renderer.render()
+            return np.where(seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), seg[..., 0], -1)
+        finally:
+            self._renderer.disable_segmentation_rendering()
+
+    def close(self) -> None:
+        """Free the OpenGL context. Safe to call twice, and after a failed ``__init__``."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __enter__(self) -> GraspRenderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        self.close()
