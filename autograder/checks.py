@@ -37,6 +37,7 @@ FORCE_REL_TOL = 0.10  # grip force within 10 % of the command
 LIFT_MIN = 0.05  # m above the object's start height
 HOLD_S = 1.0  # s the object must stay lifted after the pick returns
 # Pointing down with the jaw along world x; the jaw is symmetric, so yawing by 180 deg is the same grasp.
+QUAT_FROM_PLUS_Y = np.array([1.0, 1.0, 0.0, 0.0]) / np.sqrt(2.0)  # facing -Y
 DOWN_QUATS = (np.array([0.0, 1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0, 0.0]))
 
 
@@ -167,7 +168,7 @@ def reach_targets(rng: np.random.Generator) -> list[np.ndarray]:
         quat = np.array([0.0, np.cos(yaw / 2), np.sin(yaw / 2), 0.0])  # yaw about world z, then down
         poses.append(np.concatenate([[rng.uniform(0.3, 0.7), rng.uniform(-0.2, 0.2), rng.uniform(0.6, 0.85)], quat]))
     poses.append(np.concatenate([[rng.uniform(0.4, 0.6), rng.uniform(0.1, 0.2), rng.uniform(0.6, 0.8)],
-                                 reference.QUAT_SIDE_Y]))
+                                 QUAT_FROM_PLUS_Y]))
     return poses
 
 

@@ -1,53 +1,51 @@
-"""Reference solutions of Lab 07-01: the code the instructor notebook's solution cells hold.
+"""Reference solutions of Lab 07-01, exactly as the instructor notebook's solution cells hold them.
 
-Instructor-only. The hidden tests use these as oracles (for the inputs they give a student's
-code) and so that each rubric criterion is graded in isolation from the others.
+Instructor-only. ``### BEGIN/END SOLUTION`` mark what ``nbgrader generate_assignment`` removes
+from the student release; ``tests/test_reference.py`` checks that the notebook's cells and this
+module say the same. The hidden tests use these functions as oracles, so that each rubric
+criterion is graded in isolation from the others.
 """
-
-from __future__ import annotations
 
 import mujoco
 import numpy as np
 
 from grasplab.kinematics import arm_targets, quat_angle
 
-QUAT_DOWN = np.array([0.0, 1.0, 0.0, 0.0])
-# Side grasps: the approach axis (gripper +z) points at the object, the jaw closes across it.
-QUAT_SIDE_X = np.array([0.5, 0.5, -0.5, -0.5])  # from +X: approach -X, jaw along Y
-QUAT_SIDE_Y = np.array([0.7071067811865476, 0.7071067811865476, 0.0, 0.0])  # from +Y: approach -Y, jaw along X
-
 
 def generate_top_grasp(object_pos, object_size, gripper_height=0.1):
     """Top-down grasp of a box.
 
     Args:
-        object_pos: (3,) box centre, m.
+        object_pos: (3,) box centre [x, y, z], m.
         object_size: (3,) box half-sizes [sx, sy, sz], m.
-        gripper_height: m, how far above the grasp the pre-grasp waits.
+        gripper_height: m, how far above the box top the pre-grasp waits.
 
     Returns:
-        (pre_grasp_pose (7,), grasp_pose (7,), gripper_width float m); poses are
-        [x, y, z, qw, qx, qy, qz] of gripper_base, pointing down, closing along world x.
+        pre_grasp_pose: (7,) [x, y, z, qw, qx, qy, qz] of gripper_base, pointing down.
+        grasp_pose: (7,) the same, 2 cm above the box top, straight below the pre-grasp.
+        gripper_width: float, m, the box's x-extent plus 1 cm (the jaw closes along x).
     """
+    ### BEGIN SOLUTION
+    quat_down = np.array([0.0, 1.0, 0.0, 0.0])  # 180 deg about x: gripper +z points down
     object_pos = np.asarray(object_pos, dtype=float)
     object_size = np.asarray(object_size, dtype=float)
     top = object_pos[2] + object_size[2]
-    grasp_pos = np.array([object_pos[0], object_pos[1], top + 0.02])
     pre_grasp_pos = np.array([object_pos[0], object_pos[1], top + gripper_height])
+    grasp_pos = np.array([object_pos[0], object_pos[1], top + 0.02])
     gripper_width = 2.0 * object_size[0] + 0.01
-    return (
-        np.concatenate([pre_grasp_pos, QUAT_DOWN]),
-        np.concatenate([grasp_pos, QUAT_DOWN]),
-        float(gripper_width),
-    )
+    pre_grasp_pose = np.concatenate([pre_grasp_pos, quat_down])
+    grasp_pose = np.concatenate([grasp_pos, quat_down])
+    return pre_grasp_pose, grasp_pose, float(gripper_width)
+    ### END SOLUTION
 
 
 class GripperController:
-    """Position control of the gantry and force control of the jaw, stepping in C.
+    """Position control of the gantry and force control of the jaw.
 
-    The arm actuators are position servos: they are given joint targets, never gains times
-    errors. The simulation advances ``chunk`` steps at a time with ``mj_step(..., nstep=chunk)``
-    and Python only looks at the state between chunks.
+    Every actuator of this scene is a position servo: it takes a target position (m or rad)
+    as its ctrl and makes the force itself. The controller advances the simulation
+    ``chunk`` steps at a time with ``mujoco.mj_step(model, data, nstep=chunk)``, which runs
+    the steps in C, and looks at the state only between chunks.
     """
 
     def __init__(self, model, data, *, chunk=10):
@@ -58,95 +56,112 @@ class GripperController:
         self.finger_actuator_ids = np.array([i for i, n in enumerate(names) if "finger" in n.lower()])
         self.arm_actuator_ids = np.array([i for i, n in enumerate(names) if "finger" not in n.lower()])
         finger_joints = model.actuator_trnid[self.finger_actuator_ids, 0]
-        self._finger_qadr = model.jnt_qposadr[finger_joints]
-        self._finger_dadr = model.jnt_dofadr[finger_joints]
-        self._finger_ctrl_range = model.actuator_ctrlrange[self.finger_actuator_ids]
-        self.kp_finger = float(model.actuator_gainprm[self.finger_actuator_ids[0], 0])
+        self.finger_qpos_adr = model.jnt_qposadr[finger_joints]
+        self.finger_dof_adr = model.jnt_dofadr[finger_joints]
+        self.finger_ctrl_range = model.actuator_ctrlrange[self.finger_actuator_ids]
+        self.kp_finger = float(model.actuator_gainprm[self.finger_actuator_ids[0], 0])  # N/m
         self.gripper_body_id = model.body("gripper_base").id
 
-    # -- jaw ---------------------------------------------------------------------------------
     def get_width(self):
-        """Current opening between the pads, m (the sum of the two finger joints)."""
-        return float(self.data.qpos[self._finger_qadr].sum())
+        """Current opening between the two pads, m."""
+        ### BEGIN SOLUTION
+        return float(self.data.qpos[self.finger_qpos_adr].sum())
+        ### END SOLUTION
 
-    def _finger_q(self):
-        return self.data.qpos[self._finger_qadr]
+    def step_fingers(self, aim, max_steps):
+        """Step until both fingers stop, re-aiming them between chunks.
 
-    def _settle_fingers(self, targets_fn, max_steps):
-        """Step until the fingers stop, re-aiming them with ``targets_fn`` between chunks."""
+        Args:
+            aim: function from the two finger positions (2,) m to their targets (2,) m.
+            max_steps: give up after this many simulation steps.
+        """
+        ### BEGIN SOLUTION
         still = 0
         for _ in range(max(1, max_steps // self.chunk)):
-            ctrl = np.clip(targets_fn(self._finger_q()), *self._finger_ctrl_range.T)
-            self.data.ctrl[self.finger_actuator_ids] = ctrl
+            targets = aim(self.data.qpos[self.finger_qpos_adr])
+            self.data.ctrl[self.finger_actuator_ids] = np.clip(targets, *self.finger_ctrl_range.T)
             mujoco.mj_step(self.model, self.data, nstep=self.chunk)
-            speed = np.abs(self.data.qvel[self._finger_dadr]).max()
+            speed = np.abs(self.data.qvel[self.finger_dof_adr]).max()
             still = still + 1 if speed < 2e-3 else 0
             if still >= 3:
                 break
-        self.data.ctrl[self.finger_actuator_ids] = np.clip(
-            targets_fn(self._finger_q()), *self._finger_ctrl_range.T
-        )
+        targets = aim(self.data.qpos[self.finger_qpos_adr])
+        self.data.ctrl[self.finger_actuator_ids] = np.clip(targets, *self.finger_ctrl_range.T)
+        ### END SOLUTION
 
     def set_gripper_width(self, target_width, force_limit=20):
         """Open or close the jaw to ``target_width`` m, pushing with at most ``force_limit`` N.
 
-        Each finger's target stays within ``force_limit / kp`` of where it is, so a finger that
-        meets an object squeezes it with no more than ``force_limit``.
+        Each finger's ctrl is its half of the opening. A servo of stiffness kp pushes with
+        kp * (target - position), so keeping each target within force_limit / kp of where the
+        finger is caps the force on anything in the way.
         """
+        ### BEGIN SOLUTION
         half = float(np.clip(target_width / 2.0, 0.0, 0.06))
         lead = force_limit / self.kp_finger
-        self._settle_fingers(lambda q: q + np.clip(half - q, -lead, lead), max_steps=400)
+        self.step_fingers(lambda q: q + np.clip(half - q, -lead, lead), max_steps=400)
+        ### END SOLUTION
 
     def open_gripper(self, width=0.1):
         """Open the jaw to ``width`` m."""
+        ### BEGIN SOLUTION
         self.set_gripper_width(width)
+        ### END SOLUTION
 
     def close_gripper(self, force=20):
         """Close the jaw until the pads stop, then squeeze with ``force`` N per finger.
 
-        The finger servos have stiffness kp, so a target ``force / kp`` beyond where a pad
-        rests makes the servo push with ``force``.
+        A target force / kp beyond where a pad rests makes its servo push with ``force``.
         """
+        ### BEGIN SOLUTION
         offset = force / self.kp_finger
-        self._settle_fingers(lambda q: q - offset, max_steps=600)
+        self.step_fingers(lambda q: q - offset, max_steps=600)
+        ### END SOLUTION
 
-    # -- arm ---------------------------------------------------------------------------------
     def pose_error(self, target_pose):
-        """(position error m, orientation error rad) of gripper_base from ``target_pose``."""
-        pos_err = np.linalg.norm(self.data.xpos[self.gripper_body_id] - target_pose[:3])
-        return float(pos_err), quat_angle(self.data.xquat[self.gripper_body_id], target_pose[3:])
+        """(position error in m, orientation error in rad) of gripper_base from ``target_pose``."""
+        ### BEGIN SOLUTION
+        position_error = np.linalg.norm(self.data.xpos[self.gripper_body_id] - target_pose[:3])
+        angle_error = quat_angle(self.data.xquat[self.gripper_body_id], target_pose[3:])
+        return float(position_error), angle_error
+        ### END SOLUTION
 
     def move_to_pose(self, target_pose, n_steps=500):
-        """Move gripper_base to ``target_pose`` along a smooth straight line.
+        """Move gripper_base to ``target_pose`` (7,) within ``n_steps`` simulation steps.
 
-        The arm targets glide from where they are to the goal over the first 60 % of
-        ``n_steps``; then the arm settles. Returns True once within 5 mm and 0.02 rad.
+        Returns:
+            True once gripper_base is within 5 mm and 0.02 rad of the target, else False
+            (also False at once for a pose outside the gantry's reach).
         """
+        ### BEGIN SOLUTION
         target_pose = np.asarray(target_pose, dtype=float)
-        goal = arm_targets(self.model, target_pose)
+        goal = arm_targets(self.model, target_pose)  # joint targets for the position servos
         if not goal.in_range:
             return False
         start = self.data.ctrl[self.arm_actuator_ids].copy()
         n_chunks = max(1, n_steps // self.chunk)
-        n_move = max(1, int(0.6 * n_chunks))
+        n_glide = max(1, int(0.6 * n_chunks))
         for k in range(n_chunks):
-            s = min(1.0, (k + 1) / n_move)
-            s = s * s * (3.0 - 2.0 * s)  # smoothstep: zero speed at both ends
+            s = min(1.0, (k + 1) / n_glide)
+            s = s * s * (3.0 - 2.0 * s)  # smoothstep: starts and ends at zero speed
             self.data.ctrl[self.arm_actuator_ids] = start + s * (goal.q - start)
             mujoco.mj_step(self.model, self.data, nstep=self.chunk)
-            if k + 1 >= n_move:
-                pos_err, ang_err = self.pose_error(target_pose)
-                if pos_err < 0.005 and ang_err < 0.02:
+            if k + 1 >= n_glide:
+                position_error, angle_error = self.pose_error(target_pose)
+                if position_error < 0.005 and angle_error < 0.02:
                     return True
         return False
+        ### END SOLUTION
 
 
 def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
-    """Open, approach, descend, close, lift and hold; True if the object is lifted and held.
+    """Open, approach, descend, close, lift and hold.
 
-    Lifted means the object's centre rose at least 5 cm above its own height at the start,
-    and is still there after a 1 s hold.
+    Returns:
+        True if, after a 1 s hold, the object's centre is at least 5 cm above where it
+        started (its own start height, not a guess at the table's).
     """
+    ### BEGIN SOLUTION
     model, data = controller.model, controller.data
     object_id = model.body("target_object").id
     start_z = float(data.xpos[object_id][2])
@@ -162,50 +177,54 @@ def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
     lift_pose = np.array(grasp, dtype=float)
     lift_pose[2] += lift_height
     controller.move_to_pose(lift_pose, n_steps=500)
-    mujoco.mj_step(model, data, nstep=int(round(1.0 / model.opt.timestep)))  # hold for 1 s
-    lifted = data.xpos[object_id][2] > start_z + 0.05
-    print(f"  object at z = {data.xpos[object_id][2]:.3f} m (start {start_z:.3f} m)")
-    return bool(lifted)
-
-
-def gripper_body_ids(model):
-    """Ids of gripper_base and every body below it (palm and fingers)."""
-    root = model.body("gripper_base").id
-    ids = set()
-    for body in range(model.nbody):
-        b = body
-        while b > 0 and b != root:
-            b = model.body_parentid[b]
-        if b == root:
-            ids.add(body)
-    return ids
+    mujoco.mj_step(model, data, nstep=int(round(1.0 / model.opt.timestep)))  # hold 1 s
+    object_z = float(data.xpos[object_id][2])
+    print(f"  object at z = {object_z:.3f} m (it started at {start_z:.3f} m)")
+    return object_z > start_z + 0.05
+    ### END SOLUTION
 
 
 def evaluate_grasp_quality(model, data, object_body_id):
     """Contact metrics of the current grasp.
 
-    Only contacts between the object and the gripper count (its palm and fingers). Contacts
-    of the object with the table, or with anything else, are support, not grasp.
+    Only contacts between the object and the gripper (gripper_base, its palm and fingers)
+    count. The object's contacts with the table hold it up; they are not part of the grasp.
 
     Returns:
-        dict with 'n_contacts' (int), 'total_force' (N, sum over grasp contacts of the norm of
-        the normal and friction force), 'contact_points' (list of (3,) world positions, m),
-        'contact_span' (m, diagonal of the box bounding the contact points; 0 for fewer than
-        two) and 'quality_score' (0..1).
+        dict with
+        'n_contacts': int, grasp contacts;
+        'total_force': N, the sum over grasp contacts of the norm of the normal and friction force;
+        'contact_points': list of (3,) world positions, m;
+        'contact_span': m, the diagonal of the box around the contact points (0 for fewer than 2);
+        'quality_score': 0..1, min(1, total_force / 50) * min(1, n_contacts / 4), or 0 unless
+        there are at least 2 contacts and more than 5 N.
     """
-    gripper = gripper_body_ids(model)
+    ### BEGIN SOLUTION
+    gripper_root = model.body("gripper_base").id
+    gripper_bodies = set()
+    for body in range(model.nbody):
+        b = body
+        while b > 0 and b != gripper_root:
+            b = model.body_parentid[b]
+        if b == gripper_root:
+            gripper_bodies.add(body)
+
     contact_points = []
     total_force = 0.0
     force = np.zeros(6)
     for i in range(data.ncon):
         contact = data.contact[i]
-        b1 = model.geom_bodyid[contact.geom1]
-        b2 = model.geom_bodyid[contact.geom2]
-        if not ((b1 == object_body_id and b2 in gripper) or (b2 == object_body_id and b1 in gripper)):
+        body1 = model.geom_bodyid[contact.geom1]
+        body2 = model.geom_bodyid[contact.geom2]
+        if not (
+            (body1 == object_body_id and body2 in gripper_bodies)
+            or (body2 == object_body_id and body1 in gripper_bodies)
+        ):
             continue
         mujoco.mj_contactForce(model, data, i, force)
         total_force += float(np.linalg.norm(force[:3]))
         contact_points.append(contact.pos.copy())
+
     n_contacts = len(contact_points)
     if n_contacts >= 2:
         points = np.array(contact_points)
@@ -223,64 +242,64 @@ def evaluate_grasp_quality(model, data, object_body_id):
         "contact_span": contact_span,
         "quality_score": float(quality_score),
     }
+    ### END SOLUTION
 
 
 def generate_side_grasp(object_pos, object_size, approach_axis="x"):
-    """Side grasp of a box, approaching horizontally from +X or +Y.
+    """Side grasp of a box from +X or +Y; any other axis gives the top grasp.
 
-    The approach axis (gripper +z) points at the box and the jaw closes across the other
-    horizontal axis. The grasp keeps the same 2 cm stand-off from the face as the top grasp;
-    the pre-grasp waits 10 cm out. Any other axis falls back to the top grasp.
+    The approach axis (gripper +z) points at the box, the jaw closes across the other
+    horizontal axis, the grasp keeps the top grasp's 2 cm stand-off from the face, and the
+    pre-grasp waits 10 cm out.
 
     Returns:
         (pre_grasp_pose (7,), grasp_pose (7,), gripper_width float m).
     """
+    ### BEGIN SOLUTION
     object_pos = np.asarray(object_pos, dtype=float)
     object_size = np.asarray(object_size, dtype=float)
     if approach_axis == "x":
-        quat, direction, jaw_half = QUAT_SIDE_X, np.array([1.0, 0.0, 0.0]), object_size[1]
-        face = object_size[0]
+        quat = np.array([0.5, 0.5, -0.5, -0.5])  # gripper +z along -X, jaw along Y
+        direction = np.array([1.0, 0.0, 0.0])
+        face, jaw_half = object_size[0], object_size[1]
     elif approach_axis == "y":
-        quat, direction, jaw_half = QUAT_SIDE_Y, np.array([0.0, 1.0, 0.0]), object_size[0]
-        face = object_size[1]
+        quat = np.array([1.0, 1.0, 0.0, 0.0]) / np.sqrt(2.0)  # gripper +z along -Y, jaw along X
+        direction = np.array([0.0, 1.0, 0.0])
+        face, jaw_half = object_size[1], object_size[0]
     else:
         return generate_top_grasp(object_pos, object_size)
-    pre_grasp_pos = object_pos + direction * (face + 0.1)
-    grasp_pos = object_pos + direction * (face + 0.02)
-    return (
-        np.concatenate([pre_grasp_pos, quat]),
-        np.concatenate([grasp_pos, quat]),
-        float(2.0 * jaw_half + 0.01),
-    )
+    pre_grasp_pose = np.concatenate([object_pos + direction * (face + 0.1), quat])
+    grasp_pose = np.concatenate([object_pos + direction * (face + 0.02), quat])
+    return pre_grasp_pose, grasp_pose, float(2.0 * jaw_half + 0.01)
+    ### END SOLUTION
 
 
 def test_multiple_grasps(model, data, object_body_id, n_trials=3, *, seed=0):
-    """Try the top, +X and +Y grasps, ``n_trials`` times each, from a reset scene.
+    """Try the top, +X and +Y grasps ``n_trials`` times each, each from a reset scene.
 
-    After the first trial of each approach the box is shifted by up to 1 cm in x and y
-    (seeded), so repeated trials test robustness rather than repeat one simulation.
+    Trials after the first shift the box by up to 1 cm in x and y (seeded), so that repeated
+    trials test robustness instead of repeating one simulation.
 
     Returns:
-        list of dicts with keys 'approach', 'trial', 'success', 'quality'.
+        list of dicts with the keys 'approach', 'trial', 'success' and 'quality'.
     """
     rng = np.random.default_rng(seed)
-    geom_id = model.body_geomadr[object_body_id]
-    size = model.geom_size[geom_id].copy()
-    qadr = model.jnt_qposadr[model.body_jntadr[object_body_id]]
+    size = model.geom_size[model.body_geomadr[object_body_id]].copy()
+    qpos_adr = model.jnt_qposadr[model.body_jntadr[object_body_id]]
     results = []
     for approach in ("top", "x", "y"):
         for trial in range(n_trials):
             mujoco.mj_resetData(model, data)
             if trial > 0:
-                data.qpos[qadr : qadr + 2] += rng.uniform(-0.01, 0.01, size=2)
+                data.qpos[qpos_adr : qpos_adr + 2] += rng.uniform(-0.01, 0.01, size=2)
             mujoco.mj_forward(model, data)
             controller = GripperController(model, data)
-            pos = data.xpos[object_body_id].copy()
+            position = data.xpos[object_body_id].copy()
             if approach == "top":
-                pre, grasp, _ = generate_top_grasp(pos, size)
+                pre_grasp, grasp, _ = generate_top_grasp(position, size)
             else:
-                pre, grasp, _ = generate_side_grasp(pos, size, approach)
-            success = execute_pick(controller, pre, grasp)
+                pre_grasp, grasp, _ = generate_side_grasp(position, size, approach)
+            success = execute_pick(controller, pre_grasp, grasp)
             quality = evaluate_grasp_quality(model, data, object_body_id)["quality_score"]
-            results.append({"approach": approach, "trial": trial, "success": success, "quality": quality})
+            results.append({"approach": approach, "trial": trial, "success": bool(success), "quality": quality})
     return results
