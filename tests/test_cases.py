@@ -1,0 +1,52 @@
+"""autograder.cases: hidden-case seeds from the course secret."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from autograder import cases
+
+
+def test_same_inputs_give_the_same_seed():
+    """Is a regrade deterministic: same secret, student and purpose, same seed?"""
+    assert cases.case_seed("lab07_01", "pose", student="s1") == cases.case_seed("lab07_01", "pose", student="s1")
+
+
+def test_students_purposes_and_assignments_get_different_seeds():
+    """Do two students, two purposes or two assignments draw different cases?"""
+    base = cases.case_seed("lab07_01", "pose", student="s1")
+    assert base != cases.case_seed("lab07_01", "pose", student="s2")
+    assert base != cases.case_seed("lab07_01", "pick", student="s1")
+    assert base != cases.case_seed("lab07_01_extensions", "pose", student="s1")
+
+
+def test_the_secret_changes_every_seed(monkeypatch):
+    """Does another secret give other cases, so nobody can predict them without it?"""
+    before = cases.case_seed("lab07_01", "pose", student="s1")
+    monkeypatch.setenv("GRASPLAB_COURSE_SECRET", "another secret")
+    assert cases.case_seed("lab07_01", "pose", student="s1") != before
+
+
+def test_secret_sources_in_order(monkeypatch, tmp_path):
+    """Does the environment win over the file, and the file over the development secret?"""
+    secret_file = tmp_path / "secret"
+    monkeypatch.setenv("GRASPLAB_SECRET_FILE", str(secret_file))
+    monkeypatch.delenv("GRASPLAB_COURSE_SECRET")
+    assert cases.secret_source() == "development" and cases.course_secret() == cases.DEV_SECRET.encode()
+    secret_file.write_text("from-file\n")
+    assert cases.secret_source() == "file" and cases.course_secret() == b"from-file"
+    monkeypatch.setenv("GRASPLAB_COURSE_SECRET", "from-env")
+    assert cases.secret_source() == "env" and cases.course_secret() == b"from-env"
+
+
+@pytest.mark.parametrize(("path", "student"), [
+    ("/c/autograded/alice/lab07_01", "alice"),
+    ("/c/submitted/bob/lab07_01", "bob"),
+    ("/c/notebooks/lab07_01", "instructor"),
+])
+def test_student_id_comes_from_nbgraders_layout(path, student, monkeypatch):
+    """Is the student read off nbgrader's autograded/<student>/<assignment> folder?"""
+    monkeypatch.delenv("GRASPLAB_STUDENT_ID", raising=False)
+    assert cases.student_id(Path(path)) == student
