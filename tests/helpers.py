@@ -1,0 +1,45 @@
+"""Running notebooks in a kernel for the tests."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def execute(nb: nbformat.NotebookNode, cwd: Path, *, timeout: int = 600, env: dict | None = None) -> nbformat.NotebookNode:
+    """Execute ``nb`` in a fresh python3 kernel in ``cwd``, keeping going past errors."""
+    kernel_env = dict(os.environ, MUJOCO_GL="osmesa", PYTHONPATH=str(REPO), **(env or {}))
+    client = NotebookClient(nb, timeout=timeout, kernel_name="python3", allow_errors=True,
+                            resources={"metadata": {"path": str(cwd)}})
+    client.execute(env=kernel_env)
+    return nb
+
+
+def errors(nb: nbformat.NotebookNode) -> dict[str, str]:
+    """grade_id (or cell index) -> error text, for every cell that raised."""
+    out = {}
+    for i, cell in enumerate(nb.cells):
+        for o in cell.get("outputs", []):
+            if o.output_type == "error":
+                out[cell.metadata.get("nbgrader", {}).get("grade_id", str(i))] = f"{o.ename}: {o.evalue}"
+    return out
+
+
+def stderr(nb: nbformat.NotebookNode) -> dict[str, str]:
+    """grade_id (or cell index) -> what the cell wrote to stderr."""
+    out = {}
+    for i, cell in enumerate(nb.cells):
+        text = "".join(o.text for o in cell.get("outputs", []) if o.output_type == "stream" and o.name == "stderr")
+        if text:
+            out[cell.metadata.get("nbgrader", {}).get("grade_id", str(i))] = text
+    return out
+
+
+def images(nb: nbformat.NotebookNode) -> int:
+    """How many PNG images the notebook's outputs hold."""
+    return sum("image/png" in o.get("data", {}) for c in nb.cells for o in c.get("outputs", []))

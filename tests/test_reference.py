@@ -1,0 +1,73 @@
+"""autograder.reference: the same code as the notebook's solution cells, and it really grasps."""
+
+from __future__ import annotations
+
+import ast
+import inspect
+
+import nbformat
+import numpy as np
+
+from autograder import checks, reference
+from autograder.mutants import SOURCE
+from grasplab.variants import sample_variant
+
+N_SCENES = 100
+
+
+def _definitions(source: str) -> dict[str, str]:
+    tree = ast.parse(source)
+    return {n.name: ast.dump(n) for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+
+
+def test_notebook_solutions_are_the_reference_module():
+    """Is every function and class in the notebook's solution cells identical to autograder.reference?"""
+    nb = nbformat.read(SOURCE, as_version=4)
+    module = _definitions(inspect.getsource(reference))
+    seen = set()
+    for cell in nb.cells:
+        meta = cell.metadata.get("nbgrader", {})
+        if cell.cell_type != "code" or not (meta.get("solution") or meta.get("grade_id") == "side_multiple"):
+            continue
+        for name, dump in _definitions(cell.source).items():
+            assert dump == module.get(name), f"notebook cell {meta['grade_id']} defines {name} unlike autograder/reference.py"
+            seen.add(name)
+    assert seen == set(module), f"defined in only one of the two: {sorted(set(module) ^ seen)}"
+
+
+def test_reference_pick_is_robust():
+    """Does the reference top-grasp pick lift and hold the box, between both fingers and off the
+    table, in at least 98 of 100 randomized scenes?"""
+    failures = []
+    for seed in range(N_SCENES):
+        variant = sample_variant(np.random.default_rng(seed))
+        result = checks.run_pick(reference.execute_pick, variant)
+        ok = (result.lifted and result.returned is True and result.min_hold_z >= result.start_z + checks.LIFT_MIN
+              and result.both_pads and result.trace.finger_table_steps == 0)
+        if not ok:
+            failures.append((seed, variant))
+    rate = 1 - len(failures) / N_SCENES
+    assert rate >= 0.98, f"success rate {rate:.0%}; failed scenes: {failures}"
+
+
+def test_side_grasps_point_at_the_box():
+    """Do both side grasps aim the gripper's +z axis at the box centre, and close across it?"""
+    from grasplab.kinematics import quat_to_mat
+
+    pos, size = np.array([0.5, 0.0, 0.45]), np.array([0.02, 0.03, 0.05])
+    for axis, jaw in (("x", 1), ("y", 0)):
+        pre, grasp, width = reference.generate_side_grasp(pos, size, axis)
+        rot = quat_to_mat(grasp[3:])
+        to_box = (pos - grasp[:3]) / np.linalg.norm(pos - grasp[:3])
+        assert rot[:, 2] @ to_box > 0.999
+        assert abs(abs(rot[:, 0][jaw]) - 1) < 1e-9
+        assert abs(width - (2 * size[jaw] + 0.01)) < 1e-12
+        assert abs(np.linalg.norm(grasp[3:]) - 1) < 1e-12
+
+
+def test_multiple_grasps_all_succeed_on_the_default_box(scene, capsys):
+    """Does test_multiple_grasps pick the default box from the top, +X and +Y, twice each?"""
+    model, data = scene
+    results = reference.test_multiple_grasps(model, data, model.body("target_object").id, n_trials=2)
+    assert [r["approach"] for r in results] == ["top", "top", "x", "x", "y", "y"]
+    assert all(r["success"] and r["quality"] > 0.5 for r in results), results
