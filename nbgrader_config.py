@@ -29,7 +29,8 @@ os.environ["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(_paths))
 sys.path.insert(0, str(REPO))
 from autograder.cases import secret_source  # noqa: E402
 
-if secret_source() == "development":
+if secret_source() == "development" and not os.environ.get("_GRASPLAB_WARNED"):
+    os.environ["_GRASPLAB_WARNED"] = "1"  # nbgrader reads this file several times
     print(
         "grasplab: no course secret set, so hidden cases come from the public development secret. "
         "Set GRASPLAB_COURSE_SECRET or write ~/.config/grasplab/course_secret before grading a class.",

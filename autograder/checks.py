@@ -122,7 +122,7 @@ def check_pose_position(generate_top_grasp) -> None:
 def check_pose_orientation(generate_top_grasp) -> None:
     """Do both poses point the gripper straight down (q and -q alike)?"""
     for case in pose_cases():
-        for name, pose in zip(("pre_grasp_pose", "grasp_pose"), _top_grasp(generate_top_grasp, case)[:2]):
+        for name, pose in zip(("pre_grasp_pose", "grasp_pose"), _top_grasp(generate_top_grasp, case)[:2], strict=True):
             norm = np.linalg.norm(pose[3:])
             assert abs(norm - 1.0) <= 1e-3, f"{name} quaternion has norm {norm:.4f}; it must be a unit quaternion"
             angle = min(quat_angle(pose[3:], q) for q in DOWN_QUATS)
@@ -487,18 +487,21 @@ def check_metrics_force(evaluate_grasp_quality) -> None:
     """Is total_force the summed contact force of the grasp contacts?"""
     for state in metric_states():
         got = _student_metrics(evaluate_grasp_quality, state)
-        _close(_number(got["total_force"], "total_force"), state.expected["total_force"], 0.01, "total_force (N)", state)
+        got_value = _number(got["total_force"], "total_force")
+        _close(got_value, state.expected["total_force"], 0.01, "total_force (N)", state)
 
 
 def check_metrics_span(evaluate_grasp_quality) -> None:
     """Is contact_span the diagonal of the box around the grasp contacts?"""
     for state in metric_states():
         got = _student_metrics(evaluate_grasp_quality, state)
-        _close(_number(got["contact_span"], "contact_span"), state.expected["contact_span"], 1e-4, "contact_span (m)", state)
+        got_value = _number(got["contact_span"], "contact_span")
+        _close(got_value, state.expected["contact_span"], 1e-4, "contact_span (m)", state)
 
 
 def check_metrics_score(evaluate_grasp_quality) -> None:
     """Is quality_score computed from the grasp contacts as the handout defines it?"""
     for state in metric_states():
         got = _student_metrics(evaluate_grasp_quality, state)
-        _close(_number(got["quality_score"], "quality_score"), state.expected["quality_score"], 1e-4, "quality_score", state)
+        got_value = _number(got["quality_score"], "quality_score")
+        _close(got_value, state.expected["quality_score"], 1e-4, "quality_score", state)

@@ -11,7 +11,9 @@ from nbclient import NotebookClient
 REPO = Path(__file__).resolve().parent.parent
 
 
-def execute(nb: nbformat.NotebookNode, cwd: Path, *, timeout: int = 600, env: dict | None = None) -> nbformat.NotebookNode:
+def execute(
+    nb: nbformat.NotebookNode, cwd: Path, *, timeout: int = 600, env: dict | None = None
+) -> nbformat.NotebookNode:
     """Execute ``nb`` in a fresh python3 kernel in ``cwd``, keeping going past errors."""
     kernel_env = dict(os.environ, MUJOCO_GL="osmesa", PYTHONPATH=str(REPO), **(env or {}))
     client = NotebookClient(nb, timeout=timeout, kernel_name="python3", allow_errors=True,

@@ -13,7 +13,7 @@ def test_every_mutant_differs_from_the_reference(mutant):
     """Does each mutant change at least one solution cell, and lose points it can lose?"""
     reference = mutants.make_submission(None)
     changed = mutants.make_submission(mutant)
-    differs = [a.source != b.source for a, b in zip(reference.cells, changed.cells)]
+    differs = [a.source != b.source for a, b in zip(reference.cells, changed.cells, strict=True)]
     assert any(differs) or mutant.name == "alice_perfect"
     for criterion, points in mutant.loses.items():
         assert 0 < points <= mutants.CRITERIA[criterion]

@@ -83,7 +83,8 @@ def test_release_is_in_sync_with_the_source(tmp_path):
             assert hashlib.sha256(zf.read(name)).digest() == hashlib.sha256(src.read_bytes()).digest(), (
                 f"{wheel.name} holds a stale {name}: run scripts/release.sh")
         shipped = {n for n in zf.namelist() if n.startswith("grasplab/") and n.endswith((".py", ".xml"))}
-    expected = {f"grasplab/{p.relative_to(REPO / 'source' / 'grasplab')}" for p in (REPO / "source" / "grasplab").rglob("*.py")}
+    library = REPO / "source" / "grasplab"
+    expected = {f"grasplab/{p.relative_to(library)}" for p in library.rglob("*.py")}
     assert expected <= shipped and "grasplab/assets/mujoco/gripper-table.xml" in shipped
 
 

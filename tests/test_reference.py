@@ -30,7 +30,8 @@ def test_notebook_solutions_are_the_reference_module():
         if cell.cell_type != "code" or not (meta.get("solution") or meta.get("grade_id") == "side_multiple"):
             continue
         for name, dump in _definitions(cell.source).items():
-            assert dump == module.get(name), f"notebook cell {meta['grade_id']} defines {name} unlike autograder/reference.py"
+            where = f"notebook cell {meta['grade_id']}"
+            assert dump == module.get(name), f"{where} defines {name} unlike autograder/reference.py"
             seen.add(name)
     assert seen == set(module), f"defined in only one of the two: {sorted(set(module) ^ seen)}"
 

@@ -39,12 +39,10 @@ def test_triad_axes_show_in_their_colours(scene):
         plain = renderer.render(data, show_gripper_frame=False)
         image = renderer.render(data, poses=[TRIAD_POSE], show_gripper_frame=False)
     rot = np.diag([1.0, -1.0, -1.0])  # the pose's axes in world coordinates
-    for axis, channel in zip(range(3), range(3)):
-        if axis == 1:
-            continue  # the y axis points at the camera; it shows as a dot at the origin
+    for axis in (0, 2):  # the y axis points at the camera: see the side-camera test
         tip = TRIAD_POSE[:3] + 0.7 * 0.06 * rot[:, axis]
         pixels = _colour_near(image, project_points(model, data, "front", tip, 640, 480)[0])
-        dominant = pixels[:, channel].astype(int) - np.delete(pixels, channel, axis=1).max(axis=1)
+        dominant = pixels[:, axis].astype(int) - np.delete(pixels, axis, axis=1).max(axis=1)
         assert dominant.max() > 150, f"axis {axis}: no saturated colour near its projection"
     assert np.abs(image.astype(int) - plain).sum() > 0
 

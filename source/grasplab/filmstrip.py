@@ -22,7 +22,7 @@ def filmstrip(frames: Mapping[str, np.ndarray], *, title: str | None = None, pan
         raise ValueError("filmstrip needs at least one frame; pass e.g. {'pre-grasp': image}")
     fig = Figure(figsize=(panel_width * len(frames), panel_width * 0.8), layout="constrained")
     axes = fig.subplots(1, len(frames), squeeze=False)[0]
-    for ax, (label, image) in zip(axes, frames.items()):
+    for ax, (label, image) in zip(axes, frames.items(), strict=True):
         ax.imshow(image)
         ax.set_title(label)
         ax.set_axis_off()

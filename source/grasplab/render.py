@@ -12,12 +12,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from functools import lru_cache
 
-from grasplab import _gl  # noqa: F401  (must run before mujoco is imported)
+import mujoco
+import numpy as np
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from grasplab.kinematics import quat_to_mat  # noqa: E402
+from grasplab import _gl  # the package's __init__ ran it before mujoco was imported
+from grasplab.kinematics import quat_to_mat
 
 AXIS_RGBA = ((1.0, 0.0, 0.0, 1.0), (0.0, 1.0, 0.0, 1.0), (0.0, 0.0, 1.0, 1.0))
 

@@ -1,0 +1,24 @@
+# Two commands do everything on a fresh machine:
+#   make demo   grade the bundled demo class with nbgrader and print the per-criterion table
+#   make test   run the whole test suite (make test-fast skips notebooks and nbgrader runs)
+export MUJOCO_GL := osmesa
+PYTHON ?= python3
+
+.PHONY: setup demo test test-fast release
+
+.setup-done: environment.txt pyproject.toml scripts/setup.sh
+	./scripts/setup.sh
+
+setup: .setup-done
+
+demo: .setup-done
+	$(PYTHON) -m autograder demo --out out/demo
+
+test: .setup-done
+	$(PYTHON) -m pytest
+
+test-fast: .setup-done
+	$(PYTHON) -m pytest -m "not slow"
+
+release: .setup-done
+	./scripts/release.sh
