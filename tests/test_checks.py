@@ -165,7 +165,9 @@ def test_wrong_picks_fail_with_a_measurement(check, wrong, message):
 
 def test_pick_contacts_needs_both_fingers(monkeypatch):
     """If only one pad touched the lifted object, would check_pick_contacts fail?"""
-    monkeypatch.setattr(checks, "pad_normal_forces", lambda model, data: np.array([30.0, 0.0]))
+    from autograder import judge
+
+    monkeypatch.setattr(judge, "pad_normal_forces", lambda model, data: np.array([30.0, 0.0]))
     with pytest.raises(AssertionError, match="both finger pads"):
         checks.check_pick_contacts(one_finger_pick)
 

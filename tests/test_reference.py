@@ -8,7 +8,8 @@ import inspect
 import nbformat
 import numpy as np
 
-from autograder import checks, reference
+from autograder import harness, judge, reference
+from autograder.casegen import _variant_dict
 from autograder.mutants import SOURCE
 from grasplab.variants import sample_variant
 
@@ -38,15 +39,17 @@ def test_notebook_solutions_are_the_reference_module():
 
 def test_reference_pick_is_robust():
     """Does the reference top-grasp pick lift and hold the box, between both fingers and off the
-    table, in at least 98 of 100 randomized scenes?"""
+    table, in at least 98 of 100 randomized scenes (judged from a replay, as grading does)?"""
     failures = []
     for seed in range(N_SCENES):
         variant = sample_variant(np.random.default_rng(seed))
-        result = checks.run_pick(reference.execute_pick, variant)
-        ok = (result.lifted and result.returned is True and result.min_hold_z >= result.start_z + checks.LIFT_MIN
-              and result.both_pads and result.trace.finger_table_steps == 0)
-        if not ok:
-            failures.append((seed, variant))
+        pre, grasp, _ = reference.generate_top_grasp(variant.position, np.array(variant.half_size))
+        cases = {"pick": [{"variant": _variant_dict(variant), "pre": pre.tolist(), "grasp": grasp.tolist()}]}
+        evidence = harness.record_pick(reference.execute_pick, reference.GripperController, cases)
+        grade_ids = ("pick_lift", "pick_hold", "pick_contacts", "pick_table")
+        verdicts = [judge.judge(gid, cases, evidence) for gid in grade_ids]
+        if not all(v.passed for v in verdicts):
+            failures.append((seed, variant, [v.message for v in verdicts if not v.passed]))
     rate = 1 - len(failures) / N_SCENES
     assert rate >= 0.98, f"success rate {rate:.0%}; failed scenes: {failures}"
 
