@@ -1,5 +1,7 @@
 """Instructor commands of Lab 07-01.
 
+    python -m autograder grade lab07_01 --submissions DIR --out OUT [--workers N] [--force] [--unsafe]
+                                              sandboxed, parallel, resumable grading of a class
     python -m autograder demo [--out DIR]     grade the bundled demo class with nbgrader
     python -m autograder build-demo           rewrite the demo submissions from the reference
 """
@@ -7,6 +9,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -57,9 +60,24 @@ def main(argv: list[str] | None = None) -> int:
     p_demo = sub.add_parser("demo", help="grade the bundled demo class and print the per-criterion table")
     p_demo.add_argument("--out", type=Path, default=Path("out/demo"), help="where the course, grades and feedback go")
     sub.add_parser("build-demo", help="rewrite the demo submissions from the reference")
+    p_grade = sub.add_parser("grade", help="sandboxed, parallel, resumable grading of a class")
+    p_grade.add_argument("assignment", choices=["lab07_01"])
+    p_grade.add_argument("--submissions", type=Path, required=True,
+                         help="one entry per student: <id>/notebook, <id>.ipynb or <id>.zip")
+    p_grade.add_argument("--out", type=Path, required=True, help="grades.csv, feedback/ and results/ go here")
+    p_grade.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p_grade.add_argument("--course", type=Path, default=Path(os.environ.get("GRASPLAB_COURSE_ROOT", mutants.REPO)),
+                         help="the nbgrader course whose gradebook is updated (default: this repository)")
+    p_grade.add_argument("--force", action="store_true", help="regrade students that already have a result")
+    p_grade.add_argument("--unsafe", action="store_true", help="run student code without a sandbox (trusted code only)")
     args = parser.parse_args(argv)
     if args.command == "demo":
         return demo(args.out.resolve())
+    if args.command == "grade":
+        from autograder import batch
+
+        return batch.grade(args.submissions.resolve(), args.out.resolve(), course_root=args.course.resolve(),
+                           workers=args.workers, force=args.force, unsafe=args.unsafe)
     return build_demo()
 
 

@@ -240,7 +240,9 @@ def _kind(grade_id: str) -> str:
 
 
 def record(grade_id: str, fn) -> None:
-    """Record the evidence of one graded cell into ``$GRASPLAB_HARNESS_DIR/evidence``.
+    """Record the evidence of one graded cell into ``$GRASPLAB_EVIDENCE_DIR/<grade_id>.json``.
+
+    The hidden inputs come from ``$GRASPLAB_HARNESS_DIR/cases.json``.
 
     Cells of one criterion that share a run (all pose, pick or metrics cells) run it once.
     """
@@ -254,6 +256,5 @@ def record(grade_id: str, fn) -> None:
             _DONE[kind] = record_pick(fn, namespace["GripperController"], cases)
         else:
             _DONE[kind] = globals()[f"record_{kind}"](fn, cases)
-    out = base / "evidence" / f"{grade_id}.json"
-    out.parent.mkdir(exist_ok=True)
+    out = Path(os.environ["GRASPLAB_EVIDENCE_DIR"]) / f"{grade_id}.json"
     out.write_text(json.dumps(_DONE[kind]), encoding="utf-8")

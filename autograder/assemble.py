@@ -1,0 +1,76 @@
+"""The notebook that is run for a submission: the instructor's cells around the student's answers.
+
+Only the student's solution cells (matched by nbgrader ``grade_id``) are taken from the
+submission. Every other cell, and all metadata and points, come from the instructor notebook,
+so deleted, reordered, duplicated or edited test cells, and changed points, have no effect.
+Graded cells become one line that records evidence (see :mod:`autograder.harness`); no hidden
+test code ever enters the student's kernel.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+from dataclasses import dataclass
+
+import nbformat
+
+from autograder.mutants import RELEASE, SOURCE
+
+CHECK_CALL = re.compile(r"checks\.check_(\w+)\((\w+)\)")
+HARNESS_MODULE = "autograder_harness"
+
+
+@dataclass(frozen=True)
+class Assembled:
+    """The notebook to run, and notes on what was taken from the submission."""
+
+    notebook: nbformat.NotebookNode
+    notes: tuple[str, ...]
+    graded: tuple[str, ...]
+
+
+def _by_grade_id(nb) -> dict[str, list]:
+    cells: dict[str, list] = {}
+    for cell in nb.cells:
+        meta = cell.get("metadata", {}).get("nbgrader", {})
+        if isinstance(meta, dict) and isinstance(meta.get("grade_id"), str):
+            cells.setdefault(meta["grade_id"], []).append(cell)
+    return cells
+
+
+def harness_line(grade_id: str, function: str) -> str:
+    """The code a graded cell runs in the sandbox."""
+    return f'__import__("{HARNESS_MODULE}").record("{grade_id}", {function})'
+
+
+def assemble(submission: nbformat.NotebookNode) -> Assembled:
+    """The runnable notebook for ``submission``."""
+    source = nbformat.read(SOURCE, as_version=4)
+    stubs = _by_grade_id(nbformat.read(RELEASE, as_version=4))
+    answers = _by_grade_id(submission)
+    notes, graded, cells = [], [], []
+    for cell in source.cells:
+        meta = cell.metadata.get("nbgrader", {})
+        gid = meta.get("grade_id")
+        new = copy.deepcopy(cell)
+        if meta.get("solution"):
+            theirs = [c for c in answers.get(gid, []) if c.get("cell_type") == "code"]
+            if not theirs:
+                notes.append(f"your answer cell {gid} is missing; it was graded as not attempted")
+                new.source = stubs[gid][0].source
+            else:
+                if len(theirs) > 1:
+                    notes.append(f"your answer cell {gid} appears {len(theirs)} times; the first one was graded")
+                new.source = str(theirs[0].get("source", ""))
+        elif meta.get("grade") and cell.cell_type == "code":
+            match = CHECK_CALL.search(cell.source)
+            new.source = f"# graded: {gid}\n{harness_line(gid, match.group(2))}"
+            graded.append(gid)
+        new.outputs = [] if new.cell_type == "code" else new.get("outputs")
+        if new.cell_type != "code":
+            new.pop("outputs", None)
+        cells.append(new)
+    nb = copy.deepcopy(source)
+    nb.cells = cells
+    return Assembled(nb, tuple(notes), tuple(graded))

@@ -1,0 +1,168 @@
+"""``python -m autograder grade``: sandboxed, parallel, resumable grading of a whole class.
+
+For each student, a worker process draws the hidden cases from the course secret, assembles
+the notebook (:mod:`autograder.assemble`), runs it in a sandboxed kernel
+(:mod:`autograder.runner`) and judges the sealed evidence (:mod:`autograder.judge`). The parent
+alone writes results: ``OUT/results/<student>.json`` (written last, atomically: a student with
+one is finished), the gradebook, ``OUT/feedback/<student>.html`` and, at the end,
+``OUT/grades.csv``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import sys
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
+from pathlib import Path
+
+import nbformat
+
+from autograder import assemble, feedback, gradebook, judge, runner
+from autograder.casegen import make_cases
+from autograder.intake import Entry, discover
+from autograder.mutants import CRITERIA, SOURCE
+from autograder.sandbox import Limits, SandboxUnavailable, require_bwrap
+
+CSV_COLUMNS = ("student_id", "pose", "control", "pick", "metrics", "quality", "total", "status", "message")
+
+
+def cell_points() -> dict[str, float]:
+    """grade_id -> points of every autograded cell, from the instructor notebook."""
+    nb = nbformat.read(SOURCE, as_version=4)
+    return {c.metadata["nbgrader"]["grade_id"]: float(c.metadata["nbgrader"]["points"])
+            for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade")}
+
+
+def summarize(student: str, status: str, message: str, verdicts: dict[str, judge.Verdict],
+              notes: tuple[str, ...] = ()) -> dict:
+    """The stored result of one student: per cell, per criterion, total."""
+    points = cell_points()
+    cells = {}
+    for gid, maximum in points.items():
+        verdict = verdicts.get(gid) or judge.Verdict(gid, False, message or "this test did not run")
+        cells[gid] = {"passed": verdict.passed, "message": verdict.message, "measured": verdict.measured,
+                      "points": maximum if verdict.passed else 0.0, "max_points": maximum}
+    criteria = {c: sum(v["points"] for g, v in cells.items() if g.startswith(c + "_")) for c in CRITERIA}
+    return {"student_id": student, "status": status, "message": message, "notes": list(notes),
+            "verdicts": cells, "criteria": criteria, "autograded": sum(criteria.values())}
+
+
+def grade_one(student: str, notebook_json: str | None, invalid: str, limits: Limits, sandboxed: bool) -> dict:
+    """Grade one student (runs in a worker process). Returns the result and the executed notebook."""
+    try:
+        if notebook_json is None:
+            return {"result": summarize(student, "invalid", invalid, {}), "notebook": None}
+        built = assemble.assemble(nbformat.reads(notebook_json, as_version=4))
+        cases = make_cases(student)
+        run = runner.run_notebook(built.notebook, cases, built.graded, limits=limits, sandboxed=sandboxed)
+        verdicts = {gid: judge.judge(gid, cases, run.evidence[gid]) if gid in run.evidence
+                    else judge.Verdict(gid, False, "this cell recorded no evidence"
+                                       + (f" ({run.message})" if run.message else ""))
+                    for gid in built.graded}
+        result = summarize(student, run.status, run.message, verdicts, built.notes)
+        return {"result": result, "notebook": nbformat.writes(run.notebook) if run.notebook else None}
+    except Exception as exc:  # noqa: BLE001 - one student's failure must not stop the class
+        detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+        return {"result": summarize(student, "error", f"the grader failed on this submission: {detail}", {}),
+                "notebook": None}
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _fmt(value: float) -> str:
+    return f"{value:g}"
+
+
+def write_grades(results: list[dict], path: Path) -> Path:
+    """grades.csv: one row per student, sorted by id; quality stays empty until graded by hand."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(CSV_COLUMNS)
+    for r in sorted(results, key=lambda r: r["student_id"]):
+        writer.writerow([r["student_id"], *(_fmt(r["criteria"][c]) for c in CRITERIA), "",
+                         _fmt(r["autograded"]), r["status"], r["message"]])
+    _write_atomic(path, buffer.getvalue())
+    return path
+
+
+def summary_table(results: list[dict]) -> str:
+    """Per-criterion table of the class, with each criterion's mean."""
+    header = ["student_id", *CRITERIA, "total", "status"]
+    rows = [[r["student_id"], *(_fmt(r["criteria"][c]) for c in CRITERIA), _fmt(r["autograded"]), r["status"]]
+            for r in sorted(results, key=lambda r: r["student_id"])]
+    if results:
+        rows.append(["(mean)", *(f"{sum(r['criteria'][c] for r in results) / len(results):.1f}" for c in CRITERIA),
+                     f"{sum(r['autograded'] for r in results) / len(results):.1f}", ""])
+    rows.insert(0, ["(max)", *(str(p) for p in CRITERIA.values()), "90", ""])
+    widths = [max(len(str(row[i])) for row in [header, *rows]) for i in range(len(header))]
+    return "\n".join("  ".join(str(v).ljust(w) if i in (0, len(header) - 1) else str(v).rjust(w)
+                               for i, (v, w) in enumerate(zip(row, widths, strict=True))) for row in [header, *rows])
+
+
+def _progress(done: int, total: int, text: str) -> None:
+    width = 30
+    filled = int(width * done / max(total, 1))
+    print(f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {text}", file=sys.stderr, flush=True)
+
+
+def _finish(out: Path, root: Path, payload: dict) -> dict:
+    result = payload["result"]
+    nb = nbformat.reads(payload["notebook"], as_version=4) if payload["notebook"] else None
+    points = {gid: v["points"] for gid, v in result["verdicts"].items()}
+    gradebook.record(root, result["student_id"], points, nb)
+    feedback.write(result, nb, out / "feedback" / f"{result['student_id']}.html")
+    _write_atomic(out / "results" / f"{result['student_id']}.json", json.dumps(result, indent=1, sort_keys=True))
+    return result
+
+
+def grade(submissions: Path, out: Path, *, course_root: Path, workers: int, force: bool, unsafe: bool,
+          limits: Limits | None = None) -> int:
+    """Grade every submission in ``submissions`` into ``out``; 0 when every student got a row."""
+    limits = limits or Limits()
+    if unsafe:
+        print("WARNING: --unsafe: student code runs WITHOUT a sandbox, with your permissions, network and files. "
+              "Use this only for code you trust.", file=sys.stderr)
+    else:
+        try:
+            require_bwrap()
+        except SandboxUnavailable as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+    entries: list[Entry] = discover(submissions)
+    results_dir = out / "results"
+    done = {p.stem for p in results_dir.glob("*.json")} if results_dir.is_dir() else set()
+    todo = [e for e in entries if force or e.student_id not in done]
+    gradebook.ensure_assignment(course_root)
+    print(f"grading {len(todo)} of {len(entries)} submissions with {workers} workers "
+          f"({len(entries) - len(todo)} already graded)", file=sys.stderr, flush=True)
+    finished = 0
+    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=get_context("spawn")) as pool:
+        futures = {pool.submit(grade_one, e.student_id, nbformat.writes(e.notebook) if e.notebook else None,
+                               e.message, limits, not unsafe): e for e in todo}
+        for future in as_completed(futures):
+            result = _finish(out, course_root, future.result())
+            finished += 1
+            _progress(finished, len(todo), f"{result['student_id']}: {result['autograded']:g}/90 {result['status']}")
+    results = []
+    for e in entries:
+        path = results_dir / f"{e.student_id}.json"
+        if path.is_file():
+            results.append(json.loads(path.read_text(encoding="utf-8")))
+    write_grades(results, out / "grades.csv")
+    print(summary_table(results))
+    print(f"\ngrades:   {out / 'grades.csv'}\nfeedback: {out / 'feedback'}/\ngradebook: {course_root / 'gradebook.db'}")
+    missing = sorted({e.student_id for e in entries} - {r["student_id"] for r in results})
+    if missing:
+        print(f"error: no result for {missing}", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,174 @@
+"""Running one assembled notebook in a sandboxed kernel and collecting its evidence.
+
+The grader drives the kernel cell by cell. Right after each graded cell it reads that cell's
+evidence file and keeps it ("seals" it), so nothing the student's code does later can change it.
+The reference controller that the pick tests hand to ``execute_pick`` is copied into the sandbox
+only when the first pick cell starts, after the Gripper Control evidence is sealed.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import nbformat
+from jupyter_client import KernelManager
+from jupyter_client.kernelspec import KernelSpecManager
+from nbclient import NotebookClient
+from nbclient.exceptions import CellTimeoutError, DeadKernelError
+
+from autograder import harness, reference
+from autograder.assemble import HARNESS_MODULE
+from autograder.sandbox import Cgroup, Limits, kernel_argv, write_kernelspec
+
+MAX_EVIDENCE_BYTES = 64 * 2**20
+
+
+@dataclass
+class RunResult:
+    """What running a notebook produced.
+
+    Attributes:
+        status: 'ok', 'timeout' or 'crashed'.
+        message: what went wrong, for the student ('' when nothing did).
+        evidence: grade_id -> the sealed evidence of that cell (missing when it recorded none).
+        notebook: the executed notebook, outputs included.
+    """
+
+    status: str
+    message: str
+    evidence: dict = field(default_factory=dict)
+    notebook: nbformat.NotebookNode | None = None
+
+
+def pick_controller_source() -> str:
+    """Python source of the reference GripperController alone, with its imports."""
+    module = Path(reference.__file__).read_text(encoding="utf-8")
+    tree = ast.parse(module)
+    node = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "GripperController")
+    header = "import mujoco\nimport numpy as np\n\nfrom grasplab.kinematics import arm_targets, quat_angle\n\n\n"
+    return header + ast.get_source_segment(module, node) + "\n"
+
+
+class _Client(NotebookClient):
+    """nbclient with an output budget: outputs past it are dropped, with one notice."""
+
+    def __init__(self, *args, output_budget: int, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._budget = output_budget
+        self._cut_cells: set[int] = set()
+
+    def output(self, outs, msg, display_id, cell_index):
+        size = len(json.dumps(msg.get("content", {}), default=str))
+        self._budget -= size
+        if self._budget < 0:
+            if cell_index not in self._cut_cells:
+                self._cut_cells.add(cell_index)
+                outs.append(nbformat.v4.new_output("stream", name="stdout",
+                                                   text="[output cut off: the notebook printed too much]\n"))
+            return None
+        return super().output(outs, msg, display_id, cell_index)
+
+
+def _gid(cell) -> str | None:
+    return cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
+
+
+def run_notebook(nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...], *, limits: Limits,
+                 sandboxed: bool = True) -> RunResult:
+    """Execute ``nb`` in a fresh sandboxed kernel with ``cases`` as its hidden inputs."""
+    graded_set = set(graded)
+    first_pick = next((g for g in graded if g.startswith("pick_")), None)
+    with tempfile.TemporaryDirectory(prefix="grasplab-run-") as tmp:
+        tmp_path = Path(tmp)
+        work, box, evidence_dir, runtime = (tmp_path / n for n in ("work", "harness", "evidence", "runtime"))
+        for d in (work, box, evidence_dir, runtime):
+            d.mkdir()
+        os.chmod(work, 0o777)
+        os.chmod(evidence_dir, 0o777)
+        (box / "cases.json").write_text(json.dumps(cases), encoding="utf-8")
+        shutil.copyfile(harness.__file__, box / f"{HARNESS_MODULE}.py")
+        cgroup = Cgroup(limits) if sandboxed else None
+        argv = kernel_argv(work=work, harness=box, evidence=evidence_dir, limits=limits, sandboxed=sandboxed,
+                           cgroup=cgroup)
+        # The connection file and the kernel's ipc sockets live in `work`, which the sandbox binds.
+        name = write_kernelspec(tmp_path / "kernels", argv)
+        km = KernelManager(kernel_name=name, transport="ipc", ip=str(work / "kernel-ipc"),
+                           connection_file=str(work / "kernel.json"))
+        km.kernel_spec_manager = KernelSpecManager(kernel_dirs=[str(tmp_path / "kernels")])
+        sealed: dict[str, dict] = {}
+        state = {"timed_out": False}
+
+        def on_cell_start(cell, cell_index, **_):
+            if _gid(cell) == first_pick:
+                (box / "pick_controller.py").write_text(pick_controller_source(), encoding="utf-8")
+
+        def on_cell_executed(cell, cell_index, execute_reply=None, **_):
+            gid = _gid(cell)
+            if gid in graded_set and gid not in sealed:
+                path = evidence_dir / f"{gid}.json"
+                try:
+                    if path.stat().st_size <= MAX_EVIDENCE_BYTES:
+                        sealed[gid] = json.loads(path.read_text(encoding="utf-8"))
+                except (OSError, ValueError):
+                    pass  # no or unreadable evidence: the cell scores zero
+                path.unlink(missing_ok=True)
+
+        client = _Client(nb, km=km, timeout=limits.cell_timeout_s, allow_errors=True, output_budget=limits.output_bytes,
+                         on_cell_start=on_cell_start, on_cell_executed=on_cell_executed,
+                         resources={"metadata": {"path": str(work)}}, shutdown_kernel="immediate")
+
+        def kill():
+            state["timed_out"] = True
+            process = getattr(km.provisioner, "process", None) if km.provisioner else None
+            if process is not None:
+                try:
+                    os.killpg(process.pid, signal.SIGKILL)
+                except OSError:
+                    process.kill()
+
+        timer = threading.Timer(limits.wall_s, kill)
+        timer.daemon = True
+        status, message = "ok", ""
+        try:
+            timer.start()
+            client.execute(cwd=str(work), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        except CellTimeoutError:
+            status, message = "timeout", f"a cell ran longer than {limits.cell_timeout_s:.0f} s and was stopped"
+        except DeadKernelError:
+            if state["timed_out"]:
+                status, message = "timeout", f"the notebook ran longer than {limits.wall_s:.0f} s and was stopped"
+            else:
+                status, message = "crashed", f"the kernel died while running cell {_cell_label(client)}"
+        except Exception as exc:  # noqa: BLE001 - any kernel failure: report it, keep what was sealed
+            status, message = "crashed", f"the kernel failed ({type(exc).__name__}) in cell {_cell_label(client)}"
+        finally:
+            timer.cancel()
+            if state["timed_out"] and status == "ok":
+                status, message = "timeout", f"the notebook ran longer than {limits.wall_s:.0f} s and was stopped"
+            if cgroup is not None:
+                cgroup.remove()
+        return RunResult(status, message, sealed, client.nb)
+
+
+def _cell_label(client: NotebookClient) -> str:
+    index = getattr(client, "_last_cell_index", None)
+    for i, cell in enumerate(client.nb.cells):
+        if cell.get("outputs") is not None and i == index:
+            return _gid(cell) or str(i)
+    executed = [i for i, c in enumerate(client.nb.cells) if c.get("cell_type") == "code" and c.get("execution_count")]
+    if executed:
+        nxt = executed[-1] + 1
+        while nxt < len(client.nb.cells) and client.nb.cells[nxt].cell_type != "code":
+            nxt += 1
+        if nxt < len(client.nb.cells):
+            return _gid(client.nb.cells[nxt]) or str(nxt)
+    return "?"

@@ -1,0 +1,160 @@
+"""The student's kernel in a box: bubblewrap namespaces plus resource limits.
+
+The kernel sees a read-only system (``/usr``, ``/etc``, the Python installation and the
+``grasplab`` library), a private ``/tmp``, no network, and writes only to its own scratch
+folder. It does not see the instructor notebooks, ``autograder/``, other submissions, the
+gradebook or the course secret. rlimits cap its address space, file size and CPU time; a cgroup
+(where this machine lets us make one) caps its processes, because root is exempt from the
+process rlimit.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+
+import grasplab
+from grasplab.scene import scene_path
+
+PIDS_CGROUP = Path("/sys/fs/cgroup/pids")
+MEMORY_CGROUP = Path("/sys/fs/cgroup/memory")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Resource limits of one student kernel.
+
+    Attributes:
+        memory_bytes: address space of each process.
+        processes: processes and threads of the whole sandbox.
+        file_bytes: largest file the kernel may write.
+        cpu_s: CPU seconds of each process.
+        wall_s: wall-clock seconds for the whole notebook.
+        cell_timeout_s: wall-clock seconds for one cell.
+        output_bytes: outputs kept from the whole notebook; the rest is cut off.
+    """
+
+    memory_bytes: int = 4 * 2**30
+    processes: int = 256
+    file_bytes: int = 256 * 2**20
+    cpu_s: int = 900
+    wall_s: float = 600.0
+    cell_timeout_s: float = 300.0
+    output_bytes: int = 4 * 2**20
+
+
+class SandboxUnavailable(RuntimeError):
+    """bubblewrap is missing or cannot make namespaces here; the message says what to do."""
+
+
+def bwrap_path() -> str | None:
+    """Path of the bwrap executable, or None."""
+    return shutil.which("bwrap")
+
+
+def require_bwrap() -> str:
+    """The bwrap path, or SandboxUnavailable explaining how to get it."""
+    path = bwrap_path()
+    if path is None:
+        raise SandboxUnavailable(
+            "bubblewrap is not installed, so student code cannot be sandboxed. Install it "
+            "('apt-get install bubblewrap'), or pass --unsafe to run student code with your own "
+            "permissions (never for a real class)."
+        )
+    return path
+
+
+def _library_paths() -> list[Path]:
+    """What the kernel must read: the Python installation and grasplab with its scenes."""
+    paths = {Path(sys.base_prefix).resolve(), Path(sys.prefix).resolve(),
+             Path(grasplab.__file__).resolve().parent, scene_path().resolve().parent.parent}
+    for entry in sys.path:
+        p = Path(entry).resolve() if entry else None
+        if p and p.is_dir() and "site-packages" in p.parts:
+            paths.add(p)
+    return sorted(paths)
+
+
+class Cgroup:
+    """A pids (and memory) cgroup for one sandbox, if this machine lets us create one."""
+
+    def __init__(self, limits: Limits) -> None:
+        self.dirs: list[Path] = []
+        name = f"grasplab-{uuid.uuid4().hex[:12]}"
+        for root, key, value in ((PIDS_CGROUP, "pids.max", limits.processes),
+                                 (MEMORY_CGROUP, "memory.limit_in_bytes", 2 * limits.memory_bytes)):
+            try:
+                path = root / name
+                path.mkdir()
+                (path / key).write_text(str(value))
+                self.dirs.append(path)
+            except OSError:
+                continue
+
+    @property
+    def limits_processes(self) -> bool:
+        return any(d.parent == PIDS_CGROUP for d in self.dirs)
+
+    def enter_command(self) -> str:
+        """Shell code that moves the current process into the cgroups."""
+        return "; ".join(f"echo $$ > {d / 'cgroup.procs'}" for d in self.dirs)
+
+    def remove(self) -> None:
+        for d in self.dirs:
+            try:
+                d.rmdir()
+            except OSError:
+                pass  # a process is still in it; the kernel will reap it when it exits
+
+
+def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sandboxed: bool,
+                cgroup: Cgroup | None) -> list[str]:
+    """The argv of the kernelspec: rlimits, then bubblewrap, then ipykernel."""
+    env = {
+        "HOME": "/tmp", "MPLCONFIGDIR": "/tmp/matplotlib", "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa",
+        "PYTHONPATH": str(harness), "GRASPLAB_HARNESS_DIR": str(harness), "GRASPLAB_EVIDENCE_DIR": str(evidence),
+        "PYTHONDONTWRITEBYTECODE": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+        "PATH": f"{Path(sys.executable).parent}:/usr/local/bin:/usr/bin:/bin", "LANG": "C.UTF-8",
+    }
+    kernel = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
+    rlimits = ["prlimit", f"--as={limits.memory_bytes}", f"--fsize={limits.file_bytes}",
+               f"--cpu={limits.cpu_s}", f"--nproc={limits.processes}", "--"]
+    if not sandboxed:
+        inner = ["env", "-i", *[f"{k}={v}" for k, v in env.items()], *kernel]
+    else:
+        inner = [require_bwrap(), "--unshare-all", "--die-with-parent", "--new-session", "--cap-drop", "ALL",
+                 "--uid", "65534", "--gid", "65534", "--hostname", "sandbox", "--clearenv",
+                 "--ro-bind", "/usr", "/usr", "--ro-bind", "/etc", "/etc",
+                 "--symlink", "usr/bin", "/bin", "--symlink", "usr/lib", "/lib", "--symlink", "usr/lib64", "/lib64",
+                 "--symlink", "usr/sbin", "/sbin", "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp"]
+        for path in _library_paths():
+            inner += ["--ro-bind", str(path), str(path)]
+        inner += ["--bind", str(work), str(work), "--ro-bind", str(harness), str(harness),
+                  "--bind", str(evidence), str(evidence), "--chdir", str(work)]
+        for key, value in env.items():
+            inner += ["--setenv", key, value]
+        inner += kernel
+    argv = rlimits + inner
+    if cgroup is not None and cgroup.dirs:
+        quoted = " ".join(_shell_quote(a) for a in argv)
+        argv = ["/bin/sh", "-c", f"{cgroup.enter_command()}; exec {quoted}"]
+    return argv
+
+
+def _shell_quote(arg: str) -> str:
+    return arg if arg == "{connection_file}" else "'" + arg.replace("'", "'\\''") + "'"
+
+
+def write_kernelspec(directory: Path, argv: list[str]) -> str:
+    """Write a kernelspec with ``argv`` under ``directory``; return its name."""
+    name = "grasplab-sandbox"
+    spec = directory / name
+    spec.mkdir(parents=True, exist_ok=True)
+    (spec / "kernel.json").write_text(json.dumps({"argv": argv, "display_name": "grasplab sandbox",
+                                                  "language": "python"}), encoding="utf-8")
+    return name
+
