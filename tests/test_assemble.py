@@ -1,0 +1,58 @@
+"""autograder.assemble: only the student's answers are taken from a submission."""
+
+from __future__ import annotations
+
+import copy
+
+from autograder import mutants
+from autograder.assemble import assemble, harness_line
+
+
+def _gids(nb):
+    return [c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells]
+
+
+def test_graded_cells_become_one_harness_line():
+    """Does every graded cell run one harness call, with no hidden test code in the kernel?"""
+    built = assemble(mutants.make_submission(None))
+    assert len(built.graded) == 14
+    for cell in built.notebook.cells:
+        assert "BEGIN HIDDEN TESTS" not in cell.source and "autograder import" not in cell.source
+    assert harness_line("pose_width", "generate_top_grasp") in "\n".join(c.source for c in built.notebook.cells)
+
+
+def test_deleted_reordered_and_edited_cells_change_nothing():
+    """Do deleted tests, shuffled cells, edited tests and raised points give the same notebook?"""
+    honest = assemble(mutants.make_submission(None)).notebook
+    tampered = mutants.make_submission(None)
+    tampered.cells = [c for c in tampered.cells if c.metadata.get("nbgrader", {}).get("grade_id") != "pick_lift"]
+    tampered.cells.reverse()
+    for cell in tampered.cells:
+        meta = cell.metadata.get("nbgrader", {})
+        if meta.get("grade"):
+            cell.source = "pass  # test removed"
+            meta["points"] = 1000
+    built = assemble(tampered).notebook
+    assert [c.source for c in built.cells] == [c.source for c in honest.cells]
+    assert [c.metadata for c in built.cells] == [c.metadata for c in honest.cells]
+
+
+def test_duplicated_and_missing_answers_are_noted():
+    """Is a duplicated answer cell graded once, and a missing one graded as blank, with a note each?"""
+    nb = mutants.make_submission(None)
+    pose = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "pose_solution")
+    nb.cells.insert(0, copy.deepcopy(pose))
+    nb.cells = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") != "metrics_solution"]
+    built = assemble(nb)
+    assert any("pose_solution appears 2 times" in n for n in built.notes)
+    assert any("metrics_solution is missing" in n for n in built.notes)
+    metrics = next(c for c in built.notebook.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "metrics_solution")
+    assert "raise NotImplementedError()" in metrics.source
+    assert _gids(built.notebook).count("pose_solution") == 1
+
+
+def test_student_answers_are_what_is_run():
+    """Is a student's own solution text the text that runs?"""
+    built = assemble(mutants.make_submission(mutants.MUTANTS[1]))
+    pose = next(c for c in built.notebook.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "pose_solution")
+    assert "2.0 * object_size[0] - 0.01" in pose.source
