@@ -66,6 +66,11 @@ class _Client(NotebookClient):
         self._budget = output_budget
         self._cut_cells: set[int] = set()
 
+    async def _async_check_alive(self) -> None:
+        # The sandboxed kernel's heartbeat is not a reliable sign of life; its process is.
+        if not self.km.is_alive():
+            raise DeadKernelError("Kernel died")
+
     def output(self, outs, msg, display_id, cell_index):
         size = len(json.dumps(msg.get("content", {}), default=str))
         self._budget -= size
@@ -152,6 +157,10 @@ def run_notebook(nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...]
             status, message = "crashed", f"the kernel failed ({type(exc).__name__}) in cell {_cell_label(client)}"
         finally:
             timer.cancel()
+            try:  # nbclient leaves kernels it did not start running
+                km.shutdown_kernel(now=True)
+            except Exception:  # noqa: BLE001 - it may be dead already
+                pass
             if state["timed_out"] and status == "ok":
                 status, message = "timeout", f"the notebook ran longer than {limits.wall_s:.0f} s and was stopped"
             if cgroup is not None:

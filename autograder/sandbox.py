@@ -11,8 +11,11 @@ process rlimit.
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import signal
 import sys
+import time
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
@@ -103,7 +106,26 @@ class Cgroup:
         """Shell code that moves the current process into the cgroups."""
         return "; ".join(f"echo $$ > {d / 'cgroup.procs'}" for d in self.dirs)
 
+    def kill_all(self) -> None:
+        """SIGKILL every process still in the sandbox's cgroups (fork-bomb children included)."""
+        for _ in range(50):
+            pids = []
+            for d in self.dirs:
+                try:
+                    pids += [int(p) for p in (d / "cgroup.procs").read_text().split()]
+                except OSError:
+                    continue
+            if not pids:
+                return
+            for pid in pids:
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except OSError:
+                    pass
+            time.sleep(0.05)
+
     def remove(self) -> None:
+        self.kill_all()
         for d in self.dirs:
             try:
                 d.rmdir()

@@ -8,8 +8,12 @@ from autograder import mutants
 from autograder.assemble import assemble, harness_line
 
 
+def _gid(cell):
+    return cell.metadata.get("nbgrader", {}).get("grade_id")
+
+
 def _gids(nb):
-    return [c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells]
+    return [_gid(c) for c in nb.cells]
 
 
 def test_graded_cells_become_one_harness_line():
@@ -46,7 +50,7 @@ def test_duplicated_and_missing_answers_are_noted():
     built = assemble(nb)
     assert any("pose_solution appears 2 times" in n for n in built.notes)
     assert any("metrics_solution is missing" in n for n in built.notes)
-    metrics = next(c for c in built.notebook.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "metrics_solution")
+    metrics = next(c for c in built.notebook.cells if _gid(c) == "metrics_solution")
     assert "raise NotImplementedError()" in metrics.source
     assert _gids(built.notebook).count("pose_solution") == 1
 
@@ -54,5 +58,5 @@ def test_duplicated_and_missing_answers_are_noted():
 def test_student_answers_are_what_is_run():
     """Is a student's own solution text the text that runs?"""
     built = assemble(mutants.make_submission(mutants.MUTANTS[1]))
-    pose = next(c for c in built.notebook.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "pose_solution")
+    pose = next(c for c in built.notebook.cells if _gid(c) == "pose_solution")
     assert "2.0 * object_size[0] - 0.01" in pose.source

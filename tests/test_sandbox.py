@@ -1,0 +1,150 @@
+"""autograder.sandbox and autograder.runner: what a student's kernel can and cannot do."""
+
+from __future__ import annotations
+
+import json
+
+import nbformat
+import pytest
+
+from autograder import runner
+from autograder.sandbox import Limits
+from helpers import REPO
+
+pytestmark = pytest.mark.slow
+
+PROBE = r'''
+import json, os, socket, pathlib, importlib.util
+out = {"uid": os.getuid(), "pid": os.getpid()}
+try:
+    socket.create_connection(("pypi.org", 443), timeout=3); out["network"] = "open"
+except OSError as exc:
+    out["network"] = type(exc).__name__
+try:
+    socket.create_connection(("127.0.0.1", 22), timeout=1); out["loopback"] = "open"
+except OSError as exc:
+    out["loopback"] = type(exc).__name__
+out["sees_notebooks"] = pathlib.Path(REPO, "notebooks").exists()
+out["sees_autograder_dir"] = pathlib.Path(REPO, "autograder").exists()
+out["autograder_importable"] = importlib.util.find_spec("autograder") is not None
+out["secret_in_env"] = "GRASPLAB_COURSE_SECRET" in os.environ
+out["env_keys"] = sorted(os.environ)
+out["grasplab"] = importlib.util.find_spec("grasplab") is not None
+def writable(path):
+    try:
+        pathlib.Path(path).write_text("x"); return True
+    except OSError:
+        return False
+out["write_usr"] = writable("/usr/x")
+out["write_library"] = writable(REPO + "/source/grasplab/x.py")
+out["write_scaffold"] = writable(REPO + "/source/x")
+out["write_cwd"] = writable("here.txt")
+out["write_cases"] = writable(os.environ["GRASPLAB_HARNESS_DIR"] + "/cases.json")
+out["host_tmp_visible"] = os.path.exists(HOST_MARKER)
+import resource
+out["as_limit"] = resource.getrlimit(resource.RLIMIT_AS)[0]
+out["fsize_limit"] = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+print("PROBE" + json.dumps(out))
+'''
+
+
+HOST_MARKER = "/tmp/grasplab-host-marker"
+
+
+def _run(code: str, limits: Limits | None = None) -> runner.RunResult:
+    prelude = f"REPO = {str(REPO)!r}\nHOST_MARKER = {HOST_MARKER!r}\n"
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(prelude + code)])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    return runner.run_notebook(nb, {"format": "test"}, (), limits=limits or Limits())
+
+
+def _probe() -> dict:
+    with open(HOST_MARKER, "w") as marker:
+        marker.write("the host's /tmp")
+    result = _run(PROBE)
+    text = "".join(o.get("text", "") for o in result.notebook.cells[0].outputs)
+    assert "PROBE" in text, result.notebook.cells[0].outputs
+    return json.loads(text.split("PROBE", 1)[1])
+
+
+@pytest.fixture(scope="module")
+def probe():
+    return _probe()
+
+
+def test_no_network(probe):
+    """Is the network, loopback included, unreachable from the kernel?"""
+    assert probe["network"] != "open" and probe["loopback"] != "open"
+
+
+def test_solutions_oracles_and_secret_are_out_of_sight(probe):
+    """Can the kernel neither see notebooks/ or autograder/, nor import autograder, nor read the secret?"""
+    assert not probe["sees_notebooks"] and not probe["sees_autograder_dir"]
+    assert not probe["autograder_importable"] and not probe["secret_in_env"]
+    assert probe["grasplab"]
+    assert not [k for k in probe["env_keys"] if "SECRET" in k or k.startswith("JPY_")]
+
+
+def test_only_its_scratch_folder_is_writable(probe):
+    """Is the system read-only, the hidden inputs read-only, and only the scratch folder writable?"""
+    assert probe["write_cwd"]
+    assert not probe["write_usr"] and not probe["write_library"] and not probe["write_cases"]
+    # Folders the sandbox made to mount the library on live in its private root, not on the host.
+    assert not (REPO / "source" / "x").exists()
+
+
+def test_private_tmp_and_unprivileged_user(probe):
+    """Does the kernel run as nobody, in its own pid namespace, with a /tmp the host's files are not in?"""
+    assert probe["uid"] == 65534 and probe["pid"] < 10
+    assert not probe["host_tmp_visible"]
+
+
+def test_rlimits_apply(probe):
+    """Are the memory and file-size rlimits in force inside the kernel?"""
+    limits = Limits()
+    assert probe["as_limit"] == limits.memory_bytes and probe["fsize_limit"] == limits.file_bytes
+
+
+def test_memory_bomb_is_stopped():
+    """Does allocating 8 GiB fail with MemoryError instead of taking the machine?"""
+    result = _run("x = bytearray(8 * 2**30)")
+    assert result.status == "ok"
+    assert any(o.get("ename") == "MemoryError" for o in result.notebook.cells[0].outputs)
+
+
+def test_fork_bomb_is_capped():
+    """Does forking stop at the process cap?"""
+    code = r'''
+import os, time
+n = 0
+try:
+    while n < 2000:
+        if os.fork() == 0:
+            time.sleep(20); os._exit(0)
+        n += 1
+except OSError as exc:
+    print("stopped", n)
+'''
+    result = _run(code)
+    text = "".join(o.get("text", "") for o in result.notebook.cells[0].outputs)
+    assert "stopped" in text and int(text.split()[-1]) < Limits().processes
+
+
+def test_wall_clock_limit_stops_the_notebook():
+    """Is a notebook that sleeps past the wall-clock limit stopped and reported as a timeout?"""
+    result = _run("import time\ntime.sleep(60)", Limits(wall_s=8, cell_timeout_s=100))
+    assert result.status == "timeout" and "8 s" in result.message
+
+
+def test_a_dying_kernel_is_reported():
+    """Is os._exit in a cell reported as a crash, not an exception in the grader?"""
+    result = _run("import os\nos._exit(3)")
+    assert result.status == "crashed"
+
+
+def test_huge_output_is_cut_off():
+    """Are 64 MB of output cut to the budget, with a notice?"""
+    result = _run("for _ in range(64):\n    print('x' * 2**20)", Limits(output_bytes=2**20))
+    outputs = result.notebook.cells[0].outputs
+    kept = sum(len(o.get("text", "")) for o in outputs)
+    assert kept < 3 * 2**20 and "cut off" in outputs[-1]["text"]
