@@ -12,10 +12,10 @@ import ast
 import json
 import os
 import shutil
-import signal
 import subprocess
 import tempfile
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -113,6 +113,7 @@ def run_notebook(nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...]
         state = {"timed_out": False}
 
         def on_cell_start(cell, cell_index, **_):
+            state["cell"] = _gid(cell) or f"number {cell_index}"
             if _gid(cell) == first_pick:
                 (box / "pick_controller.py").write_text(pick_controller_source(), encoding="utf-8")
 
@@ -133,51 +134,54 @@ def run_notebook(nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...]
 
         def kill():
             state["timed_out"] = True
+            if cgroup is not None:
+                cgroup.kill_all()
             process = getattr(km.provisioner, "process", None) if km.provisioner else None
             if process is not None:
                 try:
-                    os.killpg(process.pid, signal.SIGKILL)
-                except OSError:
                     process.kill()
+                except OSError:
+                    pass
 
-        timer = threading.Timer(limits.wall_s, kill)
-        timer.daemon = True
+        def execute():
+            try:
+                client.execute(cwd=str(work), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            except BaseException as exc:  # noqa: BLE001 - handed to the grading thread below
+                state["error"] = exc
+
+        # The notebook runs in its own thread, so that the wall-clock limit holds even if the
+        # kernel client never notices that the kernel is gone.
+        thread = threading.Thread(target=execute, daemon=True)
+        thread.start()
+        deadline = time.monotonic() + limits.wall_s
+        while thread.is_alive() and time.monotonic() < deadline:
+            thread.join(0.5)
+            process = getattr(km.provisioner, "process", None) if km.provisioner else None
+            if thread.is_alive() and process is not None and process.poll() is not None:
+                state["died"] = True  # the kernel process is gone; do not wait for the client to notice
+                thread.join(3)
+                break
+        if thread.is_alive() and not state.get("died"):
+            kill()
+            thread.join(15)
+        error = state.get("error")
         status, message = "ok", ""
-        try:
-            timer.start()
-            client.execute(cwd=str(work), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        except CellTimeoutError:
+        if state.get("died") and not isinstance(error, CellTimeoutError):
+            status, message = "crashed", f"the kernel died while running cell {state.get('cell', '?')}"
+        elif state["timed_out"]:
+            status, message = "timeout", f"the notebook ran longer than {limits.wall_s:.0f} s and was stopped"
+        elif isinstance(error, CellTimeoutError):
             status, message = "timeout", f"a cell ran longer than {limits.cell_timeout_s:.0f} s and was stopped"
-        except DeadKernelError:
-            if state["timed_out"]:
-                status, message = "timeout", f"the notebook ran longer than {limits.wall_s:.0f} s and was stopped"
-            else:
-                status, message = "crashed", f"the kernel died while running cell {_cell_label(client)}"
-        except Exception as exc:  # noqa: BLE001 - any kernel failure: report it, keep what was sealed
-            status, message = "crashed", f"the kernel failed ({type(exc).__name__}) in cell {_cell_label(client)}"
-        finally:
-            timer.cancel()
+        elif isinstance(error, DeadKernelError):
+            status, message = "crashed", f"the kernel died while running cell {state.get('cell', '?')}"
+        elif error is not None:
+            status, message = "crashed", f"the kernel failed ({type(error).__name__}) in cell {state.get('cell', '?')}"
+        if not thread.is_alive():
             try:  # nbclient leaves kernels it did not start running
                 km.shutdown_kernel(now=True)
             except Exception:  # noqa: BLE001 - it may be dead already
                 pass
-            if state["timed_out"] and status == "ok":
-                status, message = "timeout", f"the notebook ran longer than {limits.wall_s:.0f} s and was stopped"
-            if cgroup is not None:
-                cgroup.remove()
+        if cgroup is not None:
+            cgroup.remove()
         return RunResult(status, message, sealed, client.nb)
 
-
-def _cell_label(client: NotebookClient) -> str:
-    index = getattr(client, "_last_cell_index", None)
-    for i, cell in enumerate(client.nb.cells):
-        if cell.get("outputs") is not None and i == index:
-            return _gid(cell) or str(i)
-    executed = [i for i, c in enumerate(client.nb.cells) if c.get("cell_type") == "code" and c.get("execution_count")]
-    if executed:
-        nxt = executed[-1] + 1
-        while nxt < len(client.nb.cells) and client.nb.cells[nxt].cell_type != "code":
-            nxt += 1
-        if nxt < len(client.nb.cells):
-            return _gid(client.nb.cells[nxt]) or str(nxt)
-    return "?"
