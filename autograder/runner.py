@@ -64,7 +64,7 @@ class _Client(NotebookClient):
     def __init__(self, *args, output_budget: int, **kwargs):
         super().__init__(*args, **kwargs)
         self._budget = output_budget
-        self._cut_cells: set[int] = set()
+        self.cut_cells: set[int] = set()
 
     async def _async_check_alive(self) -> None:
         # The sandboxed kernel's heartbeat is not a reliable sign of life; its process is.
@@ -75,10 +75,7 @@ class _Client(NotebookClient):
         size = len(json.dumps(msg.get("content", {}), default=str))
         self._budget -= size
         if self._budget < 0:
-            if cell_index not in self._cut_cells:
-                self._cut_cells.add(cell_index)
-                outs.append(nbformat.v4.new_output("stream", name="stdout",
-                                                   text="[output cut off: the notebook printed too much]\n"))
+            self.cut_cells.add(cell_index)
             return None
         return super().output(outs, msg, display_id, cell_index)
 
@@ -183,5 +180,8 @@ def run_notebook(nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...]
                 pass
         if cgroup is not None:
             cgroup.remove()
+        for index in sorted(client.cut_cells):  # said once per cell, after the cell's kept outputs
+            client.nb.cells[index].setdefault("outputs", []).append(
+                nbformat.v4.new_output("stream", name="stdout", text="[output cut off: the notebook printed too much]\n"))
         return RunResult(status, message, sealed, client.nb)
 
