@@ -180,8 +180,9 @@ def run_notebook(nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...]
                 pass
         if cgroup is not None:
             cgroup.remove()
+        notice = "[output cut off: the notebook printed too much]\n"
         for index in sorted(client.cut_cells):  # said once per cell, after the cell's kept outputs
             client.nb.cells[index].setdefault("outputs", []).append(
-                nbformat.v4.new_output("stream", name="stdout", text="[output cut off: the notebook printed too much]\n"))
+                nbformat.v4.new_output("stream", name="stdout", text=notice))
         return RunResult(status, message, sealed, client.nb)
 
