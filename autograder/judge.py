@@ -294,7 +294,7 @@ def control_force(cases, evidence) -> dict:
         rep = replay(case, trace)
         if not rep.snapshots:
             raise Fail("close_gripper was not run")
-        value_of(rep.calls[-1], "close_gripper" if len(rep.calls) == 1 else "GripperController(model, data)")
+        value_of(rep.calls[-1], "GripperController(model, data) or close_gripper")
         force = case["force"]
         measured = pad_normal_forces(rep.model, rep.snapshots[-1])
         measured_all.append(measured.tolist())

@@ -98,10 +98,6 @@ class Cgroup:
             except OSError:
                 continue
 
-    @property
-    def limits_processes(self) -> bool:
-        return any(d.parent == PIDS_CGROUP for d in self.dirs)
-
     def enter_command(self) -> str:
         """Shell code that moves the current process into the cgroups."""
         return "; ".join(f"echo $$ > {d / 'cgroup.procs'}" for d in self.dirs)

@@ -40,8 +40,6 @@ def test_a_teleported_checkpoint_diverges(cases, honest_pick):
 
 def test_applied_forces_count_as_divergence(cases, honest_pick):
     """Is a checkpoint with xfrc_applied set (pushing the box) rejected even if positions match?"""
-    import mujoco
-
     from autograder.harness import get_state, scene, set_state
 
     forged = copy.deepcopy(honest_pick)
@@ -50,7 +48,6 @@ def test_applied_forces_count_as_divergence(cases, honest_pick):
     set_state(model, data, cp["state"])
     data.xfrc_applied[model.body("target_object").id, 2] = 5.0
     cp["state"] = get_state(model, data)
-    assert isinstance(mujoco.MjData(model), mujoco.MjData)
     verdict = judge.judge("pick_lift", cases, forged)
     assert not verdict.passed and "applied force" in verdict.message
 
