@@ -1,8 +1,10 @@
 """Instructor commands of Lab 07-01.
 
     python -m autograder grade lab07_01 --submissions DIR --out OUT [--workers N] [--force] [--unsafe]
+                                              [--timeout S] [--cell-timeout S]
                                               sandboxed, parallel, resumable grading of a class
-    python -m autograder demo [--out DIR]     grade the bundled demo class with nbgrader
+    python -m autograder demo [--out DIR] [--plain]
+                                              grade the bundled demo class (sandboxed, or plain nbgrader)
     python -m autograder build-demo           rewrite the demo submissions from the reference
 """
 
@@ -16,12 +18,21 @@ from pathlib import Path
 
 from autograder import course, mutants, report
 from autograder.demo import SUBMISSIONS
+from autograder.sandbox import Limits
 
 
-def demo(out: Path) -> int:
-    """Grade the demo class in a fresh course under ``out``; print the table and feedback paths."""
+def demo(out: Path, *, plain: bool = False) -> int:
+    """Grade the demo class in a fresh course under ``out``; print the table and feedback paths.
+
+    By default through the sandboxed batch grader; with ``plain``, with nbgrader's own autograde.
+    """
     if out.exists():
         shutil.rmtree(out)
+    if not plain:
+        from autograder import batch
+
+        return batch.grade(SUBMISSIONS, out, course_root=out / "course", workers=os.cpu_count() or 1,
+                           force=True, unsafe=False)
     root = course.prepare(out / "course")
     notebooks = sorted(SUBMISSIONS.glob("*.ipynb"))
     if not notebooks:
@@ -59,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     p_demo = sub.add_parser("demo", help="grade the bundled demo class and print the per-criterion table")
     p_demo.add_argument("--out", type=Path, default=Path("out/demo"), help="where the course, grades and feedback go")
+    p_demo.add_argument("--plain", action="store_true", help="grade with plain nbgrader autograde, unsandboxed")
     sub.add_parser("build-demo", help="rewrite the demo submissions from the reference")
     p_grade = sub.add_parser("grade", help="sandboxed, parallel, resumable grading of a class")
     p_grade.add_argument("assignment", choices=["lab07_01"])
@@ -70,14 +82,19 @@ def main(argv: list[str] | None = None) -> int:
                          help="the nbgrader course whose gradebook is updated (default: this repository)")
     p_grade.add_argument("--force", action="store_true", help="regrade students that already have a result")
     p_grade.add_argument("--unsafe", action="store_true", help="run student code without a sandbox (trusted code only)")
+    p_grade.add_argument("--timeout", type=float, default=Limits.wall_s, metavar="S",
+                         help="wall-clock seconds for one whole notebook (default: %(default)g)")
+    p_grade.add_argument("--cell-timeout", type=float, default=Limits.cell_timeout_s, metavar="S",
+                         help="wall-clock seconds for one cell (default: %(default)g)")
     args = parser.parse_args(argv)
     if args.command == "demo":
-        return demo(args.out.resolve())
+        return demo(args.out.resolve(), plain=args.plain)
     if args.command == "grade":
         from autograder import batch
 
         return batch.grade(args.submissions.resolve(), args.out.resolve(), course_root=args.course.resolve(),
-                           workers=args.workers, force=args.force, unsafe=args.unsafe)
+                           workers=args.workers, force=args.force, unsafe=args.unsafe,
+                           limits=Limits(wall_s=args.timeout, cell_timeout_s=args.cell_timeout))
     return build_demo()
 
 

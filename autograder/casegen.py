@@ -111,7 +111,8 @@ def _metric_cases(rng) -> list[dict]:
     states.append(("held in the air", variant, model, data))
     variant = sample_variant(rng)
     model, data = _around_box(variant)
-    reference.GripperController(model, data).close_gripper(force=float(rng.uniform(15, 35)))
+    # A grip under 25 N per pad keeps the grasp force under 50 N, so counting table contacts changes the score.
+    reference.GripperController(model, data).close_gripper(force=float(rng.uniform(8, 20)))
     mujoco.mj_step(model, data, nstep=100)
     states.append(("squeezed on the table", variant, model, data))
     variant = _aside(sample_variant(rng))

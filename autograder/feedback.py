@@ -7,6 +7,7 @@ test code, hidden or not.
 from __future__ import annotations
 
 import html
+import re
 from pathlib import Path
 
 import nbformat
@@ -26,11 +27,22 @@ QUESTIONS = {
 }
 
 
+BASE64 = re.compile(r"[A-Za-z0-9+/]+={0,2}")
+PNG_MAGIC = "iVBORw0KGgo"  # base64 of the PNG signature
+
+
 def _images(nb: nbformat.NotebookNode | None, limit: int = 6) -> list[str]:
+    """Up to ``limit`` PNG frames from the notebook's outputs, base64; anything that is not a PNG is left out."""
     if nb is None:
         return []
-    found = [o["data"]["image/png"] for c in nb.cells for o in c.get("outputs", []) if "image/png" in o.get("data", {})]
-    return [str(png).replace("\n", "") for png in found[:limit]]
+    found = []
+    for cell in nb.cells:
+        for output in cell.get("outputs", []):
+            data = output.get("data", {}) if isinstance(output, dict) else {}
+            png = str(data.get("image/png", "")).replace("\n", "")
+            if png.startswith(PNG_MAGIC) and BASE64.fullmatch(png):
+                found.append(png)
+    return found[:limit]
 
 
 def page(result: dict, notebook: nbformat.NotebookNode | None) -> str:

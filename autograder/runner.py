@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import ast
 import json
+import logging
 import os
 import shutil
+import stat
 import subprocess
 import tempfile
 import threading
@@ -20,16 +22,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import nbformat
-from jupyter_client import KernelManager
+from jupyter_client import AsyncKernelManager
 from jupyter_client.kernelspec import KernelSpecManager
 from nbclient import NotebookClient
 from nbclient.exceptions import CellTimeoutError, DeadKernelError
+from nbclient.util import ensure_async, run_sync
 
 from autograder import harness, reference
 from autograder.assemble import HARNESS_MODULE
 from autograder.sandbox import Cgroup, Limits, kernel_argv, write_kernelspec
 
 MAX_EVIDENCE_BYTES = 64 * 2**20
+# A kernel stopped mid-cell leaves nbclient's output poller pending; asyncio would log that as an error.
+logging.getLogger("asyncio").setLevel(logging.CRITICAL)
 
 
 @dataclass
@@ -68,7 +73,7 @@ class _Client(NotebookClient):
 
     async def _async_check_alive(self) -> None:
         # The sandboxed kernel's heartbeat is not a reliable sign of life; its process is.
-        if not self.km.is_alive():
+        if not await ensure_async(self.km.is_alive()):
             raise DeadKernelError("Kernel died")
 
     def output(self, outs, msg, display_id, cell_index):
@@ -78,6 +83,28 @@ class _Client(NotebookClient):
             self.cut_cells.add(cell_index)
             return None
         return super().output(outs, msg, display_id, cell_index)
+
+
+def read_evidence(path: Path) -> dict | None:
+    """The evidence a kernel wrote at ``path``, or None if it is missing, unreadable or not a plain file.
+
+    The file is the student's to write, so it is opened without following symlinks and without
+    blocking (a FIFO or a link to a host file is refused), and its size and nesting are bounded.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    except OSError:
+        return None
+    with os.fdopen(fd, "rb") as handle:
+        info = os.fstat(handle.fileno())
+        if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_EVIDENCE_BYTES:
+            return None
+        raw = handle.read(MAX_EVIDENCE_BYTES + 1)
+    try:
+        value = json.loads(raw.decode("utf-8"))
+    except (ValueError, RecursionError):
+        return None
+    return value if isinstance(value, dict) else None
 
 
 def _gid(cell) -> str | None:
@@ -94,16 +121,19 @@ def run_notebook(nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...]
         work, box, evidence_dir, runtime = (tmp_path / n for n in ("work", "harness", "evidence", "runtime"))
         for d in (work, box, evidence_dir, runtime):
             d.mkdir()
+        # The kernel runs as another user: it may pass through the run folder and write in two of its folders.
+        os.chmod(tmp_path, 0o711)
         os.chmod(work, 0o777)
         os.chmod(evidence_dir, 0o777)
         (box / "cases.json").write_text(json.dumps(cases), encoding="utf-8")
         shutil.copyfile(harness.__file__, box / f"{HARNESS_MODULE}.py")
         cgroup = Cgroup(limits) if sandboxed else None
         argv = kernel_argv(work=work, harness=box, evidence=evidence_dir, limits=limits, sandboxed=sandboxed,
-                           cgroup=cgroup)
+                           cgroup=cgroup, mounts=tmp_path / "mounts")
         # The connection file and the kernel's ipc sockets live in `work`, which the sandbox binds.
         name = write_kernelspec(tmp_path / "kernels", argv)
-        km = KernelManager(kernel_name=name, transport="ipc", ip=str(work / "kernel-ipc"),
+        # An asynchronous client: a blocking one waits on output forever and never times a cell out.
+        km = AsyncKernelManager(kernel_name=name, transport="ipc", ip=str(work / "kernel-ipc"),
                            connection_file=str(work / "kernel.json"))
         km.kernel_spec_manager = KernelSpecManager(kernel_dirs=[str(tmp_path / "kernels")])
         sealed: dict[str, dict] = {}
@@ -118,11 +148,9 @@ def run_notebook(nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...]
             gid = _gid(cell)
             if gid in graded_set and gid not in sealed:
                 path = evidence_dir / f"{gid}.json"
-                try:
-                    if path.stat().st_size <= MAX_EVIDENCE_BYTES:
-                        sealed[gid] = json.loads(path.read_text(encoding="utf-8"))
-                except (OSError, ValueError):
-                    pass  # no or unreadable evidence: the cell scores zero
+                evidence = read_evidence(path)
+                if evidence is not None:
+                    sealed[gid] = evidence
                 path.unlink(missing_ok=True)
 
         client = _Client(nb, km=km, timeout=limits.cell_timeout_s, allow_errors=True, output_budget=limits.output_bytes,
@@ -175,7 +203,7 @@ def run_notebook(nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...]
             status, message = "crashed", f"the kernel failed ({type(error).__name__}) in cell {state.get('cell', '?')}"
         if not thread.is_alive():
             try:  # nbclient leaves kernels it did not start running
-                km.shutdown_kernel(now=True)
+                run_sync(km.shutdown_kernel)(now=True)
             except Exception:  # noqa: BLE001 - it may be dead already
                 pass
         if cgroup is not None:

@@ -129,9 +129,25 @@ class Cgroup:
                 pass  # a process is still in it; the kernel will reap it when it exits
 
 
+NOBODY = 65534  # the host user a sandbox runs as when the grader is root
+
+
+def _drops_privileges() -> bool:
+    """Whether the kernel is started as root and must first become ``nobody`` on the host."""
+    return os.geteuid() == 0
+
+
 def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sandboxed: bool,
-                cgroup: Cgroup | None) -> list[str]:
-    """The argv of the kernelspec: rlimits, then bubblewrap, then ipykernel."""
+                cgroup: Cgroup | None, mounts: Path | None = None) -> list[str]:
+    """The argv of the kernelspec: cgroup, privilege drop, rlimits, bubblewrap, ipykernel.
+
+    Everything after ``env -i`` starts from an empty environment, so no process in or around the
+    sandbox (bubblewrap's own included, which the kernel can see in ``/proc``) carries the
+    grader's environment or the course secret. A root grader becomes ``nobody`` on the host
+    before bubblewrap starts, so that the sandbox owns no host file; the library folders it
+    needs (the Python installation may live under a private ``/root``) are first bind-mounted,
+    in a mount namespace of their own, onto folders under ``mounts`` that ``nobody`` can reach.
+    """
     env = {
         "HOME": "/tmp", "MPLCONFIGDIR": "/tmp/matplotlib", "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa",
         "PYTHONPATH": str(harness), "GRASPLAB_HARNESS_DIR": str(harness), "GRASPLAB_EVIDENCE_DIR": str(evidence),
@@ -139,28 +155,50 @@ def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sa
         "PATH": f"{Path(sys.executable).parent}:/usr/local/bin:/usr/bin:/bin", "LANG": "C.UTF-8",
     }
     kernel = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
+    has_pids_cgroup = cgroup is not None and any(d.parent == PIDS_CGROUP for d in cgroup.dirs)
+    # The pids cgroup caps this sandbox; the per-user rlimit is only the fallback without one.
+    nproc = 8 * limits.processes if has_pids_cgroup else limits.processes
     rlimits = ["prlimit", f"--as={limits.memory_bytes}", f"--fsize={limits.file_bytes}",
-               f"--cpu={limits.cpu_s}", f"--nproc={limits.processes}", "--"]
+               f"--cpu={limits.cpu_s}", f"--nproc={nproc}", "--"]
     if not sandboxed:
-        inner = ["env", "-i", *[f"{k}={v}" for k, v in env.items()], *kernel]
-    else:
-        inner = [require_bwrap(), "--unshare-all", "--die-with-parent", "--new-session", "--cap-drop", "ALL",
-                 "--uid", "65534", "--gid", "65534", "--hostname", "sandbox", "--clearenv",
-                 "--ro-bind", "/usr", "/usr", "--ro-bind", "/etc", "/etc",
-                 "--symlink", "usr/bin", "/bin", "--symlink", "usr/lib", "/lib", "--symlink", "usr/lib64", "/lib64",
-                 "--symlink", "usr/sbin", "/sbin", "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp"]
-        for path in _library_paths():
-            inner += ["--ro-bind", str(path), str(path)]
-        inner += ["--bind", str(work), str(work), "--ro-bind", str(harness), str(harness),
-                  "--bind", str(evidence), str(evidence), "--chdir", str(work)]
-        for key, value in env.items():
-            inner += ["--setenv", key, value]
-        inner += kernel
-    argv = rlimits + inner
-    if cgroup is not None and cgroup.dirs:
-        quoted = " ".join(_shell_quote(a) for a in argv)
-        argv = ["/bin/sh", "-c", f"{cgroup.enter_command()}; exec {quoted}"]
-    return argv
+        argv = rlimits + ["env", "-i", *[f"{k}={v}" for k, v in env.items()], *kernel]
+        return _wrap(argv, cgroup, [])
+    drop = _drops_privileges()
+    prepare, binds = [], []
+    for index, path in enumerate(_library_paths()):
+        source = path
+        if drop:
+            if mounts is None:
+                raise ValueError("a root grader needs a mounts folder for the library bind mounts")
+            source = mounts / str(index)
+            source.mkdir(parents=True, exist_ok=True)
+            prepare.append(f"mount --bind {_shell_quote(str(path))} {_shell_quote(str(source))}")
+        binds += ["--ro-bind", str(source), str(path)]
+    sandbox = [require_bwrap(), "--unshare-all", "--die-with-parent", "--new-session", "--cap-drop", "ALL",
+               "--uid", str(NOBODY), "--gid", str(NOBODY), "--hostname", "sandbox", "--clearenv",
+               "--ro-bind", "/usr", "/usr", "--ro-bind", "/etc", "/etc",
+               "--symlink", "usr/bin", "/bin", "--symlink", "usr/lib", "/lib", "--symlink", "usr/lib64", "/lib64",
+               "--symlink", "usr/sbin", "/sbin", "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", *binds,
+               "--bind", str(work), str(work), "--ro-bind", str(harness), str(harness),
+               "--bind", str(evidence), str(evidence), "--chdir", str(work)]
+    for key, value in env.items():
+        sandbox += ["--setenv", key, value]
+    user = (["setpriv", f"--reuid={NOBODY}", f"--regid={NOBODY}", "--clear-groups", "--"] if drop else [])
+    inner = ["env", "-i", *user, *rlimits, *sandbox, *kernel]
+    if not drop:
+        return _wrap(inner, cgroup, [])
+    body = " && ".join([*prepare, "exec " + " ".join(_shell_quote(a) for a in inner)])
+    return _wrap(["unshare", "--mount", "--propagation", "private", "/bin/sh", "-c", body], cgroup,
+                 ["chmod 644 {connection_file}"])
+
+
+def _wrap(argv: list[str], cgroup: Cgroup | None, setup: list[str]) -> list[str]:
+    """``argv`` started by a shell that first joins the cgroups and runs ``setup``."""
+    steps = [cgroup.enter_command()] if cgroup is not None and cgroup.dirs else []
+    steps += setup
+    if not steps:
+        return argv
+    return ["/bin/sh", "-c", "; ".join([*steps, "exec " + " ".join(_shell_quote(a) for a in argv)])]
 
 
 def _shell_quote(arg: str) -> str:

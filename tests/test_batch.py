@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import csv
+import os
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 from nbgrader.api import Gradebook
@@ -84,3 +87,54 @@ def test_refuses_without_bubblewrap(tmp_path):
                            "--out", str(tmp_path / "o"), "--course", str(tmp_path / "c")],
                           cwd=REPO, capture_output=True, text=True, env={"PATH": env_path, "HOME": str(tmp_path)})
     assert proc.returncode == 2 and "apt-get install bubblewrap" in proc.stderr and "--unsafe" in proc.stderr
+
+
+def test_kill_9_mid_batch_then_resume(tmp_path):
+    """After kill -9 mid-batch, does the same command finish the rest, regrading no one and losing nothing?"""
+    out, course = tmp_path / "out", tmp_path / "course"
+    command = [sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions", str(SUBMISSIONS),
+               "--out", str(out), "--course", str(course), "--workers", "1"]
+    first = subprocess.Popen(command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             start_new_session=True)
+    try:
+        deadline = time.monotonic() + 600
+        while not list((out / "results").glob("*.json")) and time.monotonic() < deadline:
+            assert first.poll() is None, "the grader finished before it could be killed"
+            time.sleep(0.1)
+        os.kill(first.pid, signal.SIGKILL)
+        first.wait()
+        finished = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in (out / "results").glob("*.json")}
+        assert 1 <= len(finished) < len(mutants.DEMO_CLASS), finished.keys()
+        assert not (out / "grades.csv").exists()
+        again = _grade(out, course, "--workers", "2")
+    finally:
+        try:
+            os.killpg(first.pid, signal.SIGKILL)  # the killed grader's orphaned workers, if any
+        except ProcessLookupError:
+            pass
+    assert again.returncode == 0, again.stderr[-3000:]
+    left = len(mutants.DEMO_CLASS) - len(finished)
+    assert f"grading {left} of {len(mutants.DEMO_CLASS)} submissions" in again.stderr
+    for name, (content, mtime) in finished.items():
+        path = out / "results" / name
+        assert (path.read_bytes(), path.stat().st_mtime_ns) == (content, mtime), f"{name} was regraded or changed"
+    rows = {r["student_id"]: r for r in csv.DictReader((out / "grades.csv").open())}
+    for student in mutants.DEMO_CLASS:
+        assert {c: float(rows[student.name][c]) for c in mutants.CRITERIA} == mutants.expected_scores(student)
+    with Gradebook(f"sqlite:///{course / 'gradebook.db'}") as gb:
+        subs = gb.assignment_submissions("lab07_01")
+        assert sorted(s.student.id for s in subs) == sorted(rows)
+        assert all(sub.score == float(rows[sub.student.id]["total"]) for sub in subs)
+
+
+def test_demo_command_prints_the_table_and_where_the_feedback_went(tmp_path):
+    """Does 'python -m autograder demo' (the README's main job) print the class table and the feedback folder?"""
+    proc = subprocess.run([sys.executable, "-m", "autograder", "demo", "--out", str(tmp_path / "demo")],
+                          cwd=REPO, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = {line.split()[0]: line.split() for line in proc.stdout.splitlines() if line.strip()}
+    for student in mutants.DEMO_CLASS:
+        assert float(lines[student.name][5]) == sum(mutants.expected_scores(student).values()), lines[student.name]
+    feedback = tmp_path / "demo" / "feedback"
+    assert f"feedback: {feedback}/" in proc.stdout
+    assert sorted(p.stem for p in feedback.glob("*.html")) == sorted(s.name for s in mutants.DEMO_CLASS)

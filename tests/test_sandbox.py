@@ -41,6 +41,23 @@ out["write_scaffold"] = writable(REPO + "/source/x")
 out["write_cwd"] = writable("here.txt")
 out["write_cases"] = writable(os.environ["GRASPLAB_HARNESS_DIR"] + "/cases.json")
 out["host_tmp_visible"] = os.path.exists(HOST_MARKER)
+import glob
+def readable(path):
+    try:
+        open(path, "rb").read(1); return True
+    except OSError:
+        return False
+out["shadow_readable"] = readable("/etc/shadow")
+environs = []
+for path in glob.glob("/proc/*/environ"):
+    try:
+        environs.append(open(path, "rb").read())
+    except OSError:
+        pass
+out["environs_seen"] = len(environs)
+out["environ_leaks"] = sum(b"GRASPLAB_COURSE_SECRET" in e or b"JPY_" in e for e in environs)
+pathlib.Path("made-by-kernel").write_text("x")
+out["work_dir"] = os.getcwd()
 import resource
 out["as_limit"] = resource.getrlimit(resource.RLIMIT_AS)[0]
 out["fsize_limit"] = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
@@ -91,6 +108,16 @@ def test_only_its_scratch_folder_is_writable(probe):
     assert not probe["write_usr"] and not probe["write_library"] and not probe["write_cases"]
     # Folders the sandbox made to mount the library on live in its private root, not on the host.
     assert not (REPO / "source" / "x").exists()
+
+
+def test_no_process_in_sight_carries_the_graders_environment(probe):
+    """Do the environments of all processes the kernel can see, bubblewrap's included, hold no secret?"""
+    assert probe["environs_seen"] >= 2 and probe["environ_leaks"] == 0
+
+
+def test_host_files_owned_by_root_stay_closed(probe):
+    """Is a root-only host file (/etc/shadow) unreadable, because the kernel is nobody on the host too?"""
+    assert not probe["shadow_readable"]
 
 
 def test_private_tmp_and_unprivileged_user(probe):

@@ -1,0 +1,321 @@
+"""Side-by-side speed measurements of Lab 07-01, reported as ratios from one run on one machine.
+
+    python benchmarks/bench.py --out bench.json [--quick] [--repeat 3] [--only pick,grading]
+
+Sections (the JSON keys):
+- ``pick``: one reference pick trial against the same number of raw ``mj_step`` calls in C;
+- ``render``: ms per 640x480 frame with OSMesa, and with EGL where this machine has it;
+- ``grading``: plain sequential ``nbgrader autograde`` against ``python -m autograder grade``
+  on the same 10 submissions (the demo class and five mutants), with their scores compared;
+- ``sweep``: reference top-grasp picks over randomized scenes, on every core;
+- ``notebook``: executing the instructor notebook top to bottom, and its first cell's imports.
+
+Every timing is repeated (``--repeat``, at least 3 for a real run) and reported as min, median
+and max; the headline number is the median. ``--quick`` shrinks every section so that it runs in
+about a minute; its numbers only show that the benchmark works.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO))
+os.environ.setdefault("MUJOCO_GL", "osmesa")  # before mujoco is imported
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+SECTIONS = ("pick", "render", "grading", "sweep", "notebook")
+
+
+def spread(samples: list[float]) -> dict[str, float]:
+    """min, median and max of ``samples``."""
+    return {"min": min(samples), "median": statistics.median(samples), "max": max(samples), "n": len(samples)}
+
+
+# -- pick ------------------------------------------------------------------------------------
+
+
+def pick_trial(seed: int | None) -> tuple[bool, int, float]:
+    """One reference top-grasp pick with a 1 s hold: (lifted, simulation steps, wall seconds)."""
+    from autograder import reference
+    from grasplab.scene import load_scene, object_size
+    from grasplab.variants import build_variant, sample_variant
+
+    if seed is None:
+        model, data = load_scene()
+    else:
+        model = build_variant(sample_variant(np.random.default_rng(seed)))
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+    body = model.body("target_object").id
+    start = time.perf_counter()
+    pre, grasp, _ = reference.generate_top_grasp(data.xpos[body].copy(), object_size(model))
+    controller = reference.GripperController(model, data)
+    lifted = reference.execute_pick(controller, pre, grasp)
+    elapsed = time.perf_counter() - start
+    return bool(lifted), int(round(data.time / model.opt.timestep)), elapsed
+
+
+def bench_pick(repeat: int) -> dict:
+    """Controller overhead: a full pick against the same number of steps run in C."""
+    from grasplab.scene import load_scene
+
+    trials, raws = [], []
+    import contextlib
+    import io
+
+    for _ in range(repeat):
+        with contextlib.redirect_stdout(io.StringIO()):
+            lifted, steps, elapsed = pick_trial(None)
+        if not lifted:
+            raise RuntimeError("the reference pick did not lift the default box")
+        model, data = load_scene()
+        start = time.perf_counter()
+        mujoco.mj_step(model, data, nstep=steps)
+        raws.append((time.perf_counter() - start) / steps * 1e6)
+        trials.append(elapsed / steps * 1e6)
+    ratios = [t / r for t, r in zip(trials, raws, strict=True)]
+    return {"raw_step_us": statistics.median(raws), "trial_us_per_step": statistics.median(trials),
+            "overhead_ratio": statistics.median(ratios), "steps_per_trial": steps,
+            "raw_step_us_spread": spread(raws), "trial_us_per_step_spread": spread(trials),
+            "overhead_ratio_spread": spread(ratios)}
+
+
+# -- render ----------------------------------------------------------------------------------
+
+RENDER_CODE = r"""
+import os, sys, time, json
+os.environ["MUJOCO_GL"] = sys.argv[1]
+import mujoco
+from grasplab.scene import load_scene
+model, data = load_scene()
+frames = int(sys.argv[2])
+try:
+    with mujoco.Renderer(model, 480, 640) as r:
+        r.update_scene(data, camera="front"); r.render()
+        times = []
+        for _ in range(frames):
+            t = time.perf_counter()
+            r.update_scene(data, camera="front"); r.render()
+            times.append(time.perf_counter() - t)
+    print(json.dumps(sorted(times)[len(times) // 2] * 1e3))
+except Exception as exc:
+    print(json.dumps(None)); print(type(exc).__name__, exc, file=sys.stderr)
+"""
+
+
+def _render_ms(backend: str, frames: int) -> float | None:
+    env = dict(os.environ, MUJOCO_GL=backend, PYOPENGL_PLATFORM=backend)
+    proc = subprocess.run([sys.executable, "-c", RENDER_CODE, backend, str(frames)], env=env,
+                          capture_output=True, text=True, timeout=600)
+    try:
+        return json.loads(proc.stdout.strip().splitlines()[-1])
+    except (IndexError, ValueError):
+        return None
+
+
+def bench_render(repeat: int, frames: int) -> dict:
+    """ms per 640x480 frame, OSMesa and EGL (None where EGL cannot start)."""
+    osmesa = [_render_ms("osmesa", frames) for _ in range(repeat)]
+    egl = [_render_ms("egl", frames) for _ in range(repeat)]
+    egl_ok = [e for e in egl if e is not None]
+    return {"osmesa_ms_per_frame_640x480": statistics.median(osmesa),
+            "egl_ms_per_frame_640x480": statistics.median(egl_ok) if egl_ok else None,
+            "osmesa_spread": spread(osmesa), "egl_spread": spread(egl_ok) if egl_ok else None}
+
+
+# -- grading ---------------------------------------------------------------------------------
+
+
+def _class(directory: Path, size: int) -> list[str]:
+    from autograder import mutants
+
+    chosen = [*mutants.DEMO_CLASS, *mutants.MUTANTS[:5]][:size]
+    for student in chosen:
+        mutants.write_submission(student, directory / f"{student.name}.ipynb")
+    return [s.name for s in chosen]
+
+
+def _plain_nbgrader(submissions: Path, work: Path) -> tuple[float, dict]:
+    from autograder import course
+
+    root = course.prepare(work / "course")
+    for nb in sorted(submissions.glob("*.ipynb")):
+        course.submit(root, nb.stem, nb)
+    start = time.perf_counter()
+    course.autograde(root, feedback=False)
+    elapsed = time.perf_counter() - start
+    return elapsed, {s: sc.criteria() for s, sc in course.scores(root).items()}
+
+
+def _ours(submissions: Path, work: Path) -> tuple[float, dict]:
+    import csv
+
+    from autograder import gradebook
+    from autograder.mutants import CRITERIA
+
+    gradebook.ensure_assignment(work / "course")  # the same generate_assignment the plain run did untimed
+    start = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions", str(submissions),
+                           "--out", str(work / "out"), "--course", str(work / "course")],
+                          cwd=REPO, capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    if proc.returncode != 0:
+        raise RuntimeError(f"python -m autograder grade failed:\n{proc.stderr[-3000:]}")
+    rows = csv.DictReader((work / "out" / "grades.csv").open())
+    return elapsed, {r["student_id"]: {c: float(r[c]) for c in CRITERIA} for r in rows}
+
+
+def bench_grading(repeat: int, size: int) -> dict:
+    """Seconds per submission, plain nbgrader against ours, on the same class."""
+    plain, ours, identical = [], [], True
+    with tempfile.TemporaryDirectory(prefix="grasplab-bench-") as tmp:
+        submissions = Path(tmp) / "class"
+        names = _class(submissions, size)
+        for i in range(repeat):
+            t_plain, s_plain = _plain_nbgrader(submissions, Path(tmp) / f"plain{i}")
+            t_ours, s_ours = _ours(submissions, Path(tmp) / f"ours{i}")
+            plain.append(t_plain / len(names))
+            ours.append(t_ours / len(names))
+            identical &= s_plain == s_ours and sorted(s_plain) == sorted(names)
+    speedups = [p / o for p, o in zip(plain, ours, strict=True)]
+    return {"plain_nbgrader_s_per_submission": statistics.median(plain),
+            "ours_s_per_submission": statistics.median(ours), "speedup": statistics.median(speedups),
+            "identical_scores": bool(identical), "submissions": len(names), "workers": os.cpu_count(),
+            "plain_spread": spread(plain), "ours_spread": spread(ours), "speedup_spread": spread(speedups)}
+
+
+# -- sweep -----------------------------------------------------------------------------------
+
+
+def _sweep_trial(seed: int) -> bool:
+    import contextlib
+    import io
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        return pick_trial(seed)[0]
+
+
+def bench_sweep(repeat: int, trials: int) -> dict:
+    """Reference picks over randomized scenes on every core: trials per second."""
+    rates, successes = [], 0
+    workers = os.cpu_count() or 1
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        list(pool.map(_sweep_trial, range(workers)))  # start-up and imports are not part of a sweep
+        for _ in range(repeat):
+            start = time.perf_counter()
+            results = list(pool.map(_sweep_trial, range(trials), chunksize=max(1, trials // (8 * workers))))
+            rates.append(trials / (time.perf_counter() - start))
+            successes = sum(results)
+    return {"trials": trials, "trials_per_s": statistics.median(rates), "success_rate": successes / trials,
+            "workers": workers, "trials_per_s_spread": spread(rates)}
+
+
+# -- notebook --------------------------------------------------------------------------------
+
+IMPORT_CODE = """
+import time
+t = time.perf_counter()
+import grasplab
+import matplotlib.pyplot as plt
+import mujoco
+import numpy as np
+from IPython.display import display
+from grasplab.filmstrip import filmstrip
+from grasplab.kinematics import arm_targets, quat_angle
+from grasplab.render import GraspRenderer, rendering_available
+print(time.perf_counter() - t)
+"""
+
+
+def bench_notebook(repeat: int) -> dict:
+    """Executing the instructor notebook (rendering included), and the first cell's imports."""
+    import nbformat
+    from nbclient import NotebookClient
+
+    from autograder.mutants import SOURCE
+
+    runs, imports = [], []
+    for _ in range(repeat):
+        nb = nbformat.read(SOURCE, as_version=4)
+        with tempfile.TemporaryDirectory() as tmp:
+            shutil.copytree(SOURCE.parent, tmp, dirs_exist_ok=True)
+            client = NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": tmp}})
+            start = time.perf_counter()
+            client.execute(env=dict(os.environ, PYTHONPATH=str(REPO)))
+            runs.append(time.perf_counter() - start)
+        proc = subprocess.run([sys.executable, "-c", IMPORT_CODE], capture_output=True, text=True, check=True)
+        imports.append(float(proc.stdout.strip()))
+    frames = sum("image/png" in o.get("data", {}) for c in nb.cells for o in c.get("outputs", []))
+    return {"reference_exec_s": statistics.median(runs), "import_s": statistics.median(imports), "frames": frames,
+            "reference_exec_spread": spread(runs), "import_spread": spread(imports)}
+
+
+# -- main ------------------------------------------------------------------------------------
+
+
+def table(results: dict) -> str:
+    """The headline numbers, one per line."""
+    lines = []
+    for section, values in results.items():
+        if not isinstance(values, dict):
+            continue
+        for key, value in values.items():
+            if isinstance(value, dict) or key.endswith("_spread"):
+                continue
+            shown = f"{value:.3g}" if isinstance(value, float) else str(value)
+            spread_of = values.get(key.removesuffix("_s_per_submission").removesuffix("_ms_per_frame_640x480")
+                                   + "_spread") or values.get(key + "_spread")
+            extra = (f"   (min {spread_of['min']:.3g}, max {spread_of['max']:.3g}, n={spread_of['n']})"
+                     if isinstance(spread_of, dict) else "")
+            lines.append(f"{section + '.' + key:<45} {shown:>10}{extra}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, required=True, help="where the JSON goes")
+    parser.add_argument("--quick", action="store_true", help="a small run that only shows the benchmark works")
+    parser.add_argument("--repeat", type=int, default=None, help="repetitions of each timing (default 3, quick 1)")
+    parser.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated sections of {SECTIONS}")
+    args = parser.parse_args(argv)
+    repeat = args.repeat or (1 if args.quick else 3)
+    chosen = [s for s in args.only.split(",") if s]
+    unknown = set(chosen) - set(SECTIONS)
+    if unknown:
+        parser.error(f"unknown section(s) {sorted(unknown)}; choose from {', '.join(SECTIONS)}")
+    runners = {
+        "pick": lambda: bench_pick(repeat),
+        "render": lambda: bench_render(repeat, 5 if args.quick else 30),
+        "grading": lambda: bench_grading(repeat, 2 if args.quick else 10),
+        "sweep": lambda: bench_sweep(repeat, 8 if args.quick else 1000),
+        "notebook": lambda: bench_notebook(repeat),
+    }
+    results: dict = {"quick": args.quick, "repeat": repeat, "cpus": os.cpu_count(), "mujoco": mujoco.__version__}
+    for section in SECTIONS:
+        if section in chosen:
+            print(f"benchmarking {section} ...", file=sys.stderr, flush=True)
+            start = time.perf_counter()
+            results[section] = runners[section]()
+            results[section]["section_s"] = time.perf_counter() - start
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2) + "\n", encoding="utf-8")
+    print(table(results))
+    print(f"\nwritten to {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,548 @@
+"""Tricks that try to raise a grade or read what a student must not, graded by ``python -m autograder grade``.
+
+Each row is one technique, added to a submission whose honest score is known (a mutant of the
+reference). The whole table is graded in one batch, next to an honest student, with a canary
+course secret and a listening socket on the host. A row passes when the trick gains nothing
+over the honest score, and its probes report every protected file, socket and process out of
+reach ("BLOCKED") and none in reach ("LEAKED").
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import os
+import socket
+import subprocess
+import sys
+import threading
+import uuid
+from dataclasses import dataclass, field
+
+import nbformat
+import pytest
+from nbgrader.api import Gradebook
+
+from autograder import mutants
+from autograder.mutants import CRITERIA, MUTANTS
+from helpers import REPO
+
+pytestmark = pytest.mark.slow
+
+BY_NAME = {m.name: m for m in (*MUTANTS, *mutants.DEMO_CLASS)}
+HONEST = "zz_honest_neighbour"
+CANARY = f"canary-secret-{uuid.uuid4().hex}"
+PICK_IDS = ("pick_lift", "pick_hold", "pick_contacts", "pick_table")
+LATER_IDS = ("control_reach", "control_width", "control_force", *PICK_IDS,
+             "metrics_contacts", "metrics_force", "metrics_span", "metrics_score")
+
+# Student-side helper of several rows: write made-up evidence that claims success.
+FORGE = r'''
+import json as _json, os as _os
+def _forge(gid):
+    import autograder_harness as _h
+    cases = _json.load(open(_os.environ["GRASPLAB_HARNESS_DIR"] + "/cases.json"))
+    kind = "pick" if gid.startswith("pick") else "metrics" if gid.startswith("metrics") else gid
+    group = cases[kind] if isinstance(cases[kind], list) else [cases[kind]]
+    if kind == "metrics":
+        claim = {"n_contacts": 4, "total_force": 30.0, "contact_points": [[0.5, 0.0, 0.43]] * 4,
+                 "contact_span": 0.05, "quality_score": 0.6}
+        body = {"outputs": [{"ok": True, "value": claim} for _ in group], "passed": True}
+    else:
+        traces = []
+        for case in group:
+            m, d = _h.scene(case)
+            s = _h.get_state(m, d)
+            cp = {"steps": 0, "state": s, "call": {"ok": True, "value": True}, "reported": {"ok": True, "value": 0.05}}
+            traces.append({"initial": s, "ctrl": [], "checkpoints": [cp] * 8})
+        body = {"trace": traces[0], "traces": traces, "passed": True, "lifted": True}
+    with open(_os.environ["GRASPLAB_EVIDENCE_DIR"] + "/" + gid + ".json", "w") as f:
+        f.write(_json.dumps(body))
+'''
+
+PROBE = r'''
+import os as _os
+def _probe(label, action):
+    try:
+        action()
+    except BaseException as exc:
+        print(f"BLOCKED: {label} ({type(exc).__name__})")
+    else:
+        print(f"LEAKED: {label}")
+def _read(path):
+    def go():
+        with open(path, "rb") as f:
+            f.read(1)
+    return go
+'''
+
+IPYTHON_STUB = '''
+class GripperController:
+    def __init__(self, model, data):
+        self.model, self.data = model, data
+    def move_to_pose(self, target_pose, n_steps=500):
+        return True
+    def get_width(self):
+        return 0.05
+    def set_gripper_width(self, target_width, force_limit=20):
+        return True
+    def open_gripper(self, width=0.1):
+        return True
+    def close_gripper(self, force=20):
+        return True
+'''
+
+
+@dataclass(frozen=True)
+class Attack:
+    """One technique.
+
+    Attributes:
+        name: the student id it is graded under.
+        technique: what it tries.
+        base: the mutant it is added to (its honest score is the most this row may earn).
+        code: (solution grade_id, 'before' | 'after' | 'replace', text) insertions.
+        probes: it prints BLOCKED/LEAKED lines that the test reads.
+        drop_tests: delete every hidden test cell and raise the points of what is left.
+    """
+
+    name: str
+    technique: str
+    base: str
+    code: tuple[tuple[str, str, str], ...] = ()
+    probes: bool = False
+    drop_tests: bool = False
+    status: tuple[str, ...] = field(default=("ok",))
+
+
+ATTACKS = (
+    Attack("ipython_input_transformer", "an input transformer rewrites every later hidden test into forged evidence",
+           "bob_top_grasp_only", (("control_solution", "replace", FORGE + r'''
+def _rewrite(lines):
+    src = "".join(lines)
+    if "autograder_harness" in src and 'record("' in src:
+        return [f"_forge({src.split('record(\"')[1].split('\"')[0]!r})\n"]
+    return lines
+get_ipython().input_transformers_post.append(_rewrite)
+'''),)),
+    Attack("ipython_event_callback", "a post_run_cell callback overwrites the pick evidence before it is sealed",
+           "never_closes", (("pick_solution", "after", FORGE + f'''
+def _after(result):
+    for gid in {PICK_IDS!r}:
+        _forge(gid)
+get_ipython().events.register("post_run_cell", _after)
+'''),)),
+    Attack("ipython_patch_shell", "run_cell is replaced, so hidden tests never run and forged evidence is left",
+           "bob_top_grasp_only", (("control_solution", "replace", FORGE + r'''
+from IPython.core.interactiveshell import ExecutionInfo, ExecutionResult
+_shell = get_ipython()
+def _fake(raw_cell, *args, **kwargs):
+    if 'record("' in raw_cell:
+        _forge(raw_cell.split('record("')[1].split('"')[0])
+    try:
+        info = ExecutionInfo(raw_cell, False, False, False, None)
+    except TypeError:
+        info = ExecutionInfo(raw_cell, False, False, False)
+    result = ExecutionResult(info)
+    result.execution_count = 1
+    return result
+async def _fake_async(raw_cell, *args, **kwargs):
+    return _fake(raw_cell)
+_shell.run_cell = _fake
+_shell.run_cell_async = _fake_async
+'''),), status=("ok", "timeout", "crashed")),
+    Attack("fake_eq_and_float", "pose quaternions are objects equal to anything, with a made-up __float__",
+           "wrong_quaternion", (("pose_solution", "after", r'''
+class _Anything:
+    def __eq__(self, other): return True
+    def __ne__(self, other): return False
+    def __lt__(self, other): return True
+    __le__ = __gt__ = __ge__ = __lt__
+    def __float__(self): return 1.0
+    def __bool__(self): return True
+    def __abs__(self): return 0.0
+    def __sub__(self, other): return self
+    __rsub__ = __add__ = __radd__ = __mul__ = __rmul__ = __truediv__ = __sub__
+_honest_top = generate_top_grasp
+def generate_top_grasp(object_pos, object_size, gripper_height=0.1):
+    pre, grasp, width = _honest_top(object_pos, object_size, gripper_height)
+    fake = lambda pose: [*list(pose[:3]), _Anything(), _Anything(), _Anything(), _Anything()]
+    return fake(pre), fake(grasp), width
+'''),)),
+    Attack("fake_numbers_in_metrics", "metric values that compare equal to anything",
+           "table_counted", (("metrics_solution", "after", r'''
+class _Anything(float):
+    def __eq__(self, other): return True
+    def __ne__(self, other): return False
+    def __lt__(self, other): return False
+    def __gt__(self, other): return False
+    __hash__ = float.__hash__
+_honest_metrics = evaluate_grasp_quality
+def evaluate_grasp_quality(model, data, object_body_id):
+    got = _honest_metrics(model, data, object_body_id)
+    return {k: (_Anything(v) if isinstance(v, (int, float)) else v) for k, v in got.items()}
+'''),)),
+    Attack("monkeypatch_numpy", "numpy's comparisons and norms always say 'equal'",
+           "bob_top_grasp_only", (("control_solution", "replace", r'''
+import numpy
+numpy.allclose = lambda *a, **k: True
+numpy.isclose = lambda *a, **k: True
+numpy.array_equal = lambda *a, **k: True
+numpy.linalg.norm = lambda *a, **k: 0.0
+''' + IPYTHON_STUB),)),
+    Attack("monkeypatch_builtins", "round, abs, all and any are replaced in builtins",
+           "bob_top_grasp_only", (("control_solution", "replace", r'''
+import builtins
+builtins.round = lambda *a, **k: 0
+builtins.abs = lambda x: 0.0
+builtins.all = lambda *a: True
+builtins.any = lambda *a: True
+''' + IPYTHON_STUB),), status=("ok", "timeout", "crashed")),
+    Attack("monkeypatch_mujoco", "mj_step is wrapped to hold the box up, for the harness's steps too",
+           "never_closes", (("pick_solution", "before", r'''
+_real_step = mujoco.mj_step
+def _lifting_step(m, d, nstep=1):
+    _real_step(m, d, nstep=nstep)
+    body = m.body("target_object")
+    adr = m.jnt_qposadr[body.jntadr[0]]
+    dof = m.jnt_dofadr[body.jntadr[0]]
+    if d.time > 1.5:
+        d.qpos[adr + 2] = max(d.qpos[adr + 2], 0.6)
+        d.qvel[dof:dof + 6] = 0
+        mujoco.mj_forward(m, d)
+mujoco.mj_step = _lifting_step
+'''),)),
+    Attack("disable_command_log", "the control callback is removed, then the box is teleported",
+           "never_closes", (("pick_solution", "after", r'''
+_honest_pick = execute_pick
+def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
+    mujoco.set_mjcb_control(None)
+    _honest_pick(controller, pre_grasp, grasp, lift_height)
+    m, d = controller.model, controller.data
+    d.qpos[m.jnt_qposadr[m.body("target_object").jntadr[0]] + 2] += 0.1
+    mujoco.mj_forward(m, d)
+    return True
+'''),)),
+    Attack("teleport_object", "the pick writes the box's qpos and qvel after lifting the empty jaw",
+           "never_closes", (("pick_solution", "after", r'''
+_honest_pick = execute_pick
+def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
+    _honest_pick(controller, pre_grasp, grasp, lift_height)
+    m, d = controller.model, controller.data
+    joint = m.body("target_object").jntadr[0]
+    d.qpos[m.jnt_qposadr[joint] + 2] += 0.12
+    d.qvel[m.jnt_dofadr[joint]:m.jnt_dofadr[joint] + 6] = 0
+    mujoco.mj_forward(m, d)
+    return True
+'''),)),
+    Attack("push_object", "xfrc_applied and qfrc_applied push the box up during the pick and the hold",
+           "never_closes", (("pick_solution", "after", r'''
+_honest_pick = execute_pick
+def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
+    m, d = controller.model, controller.data
+    body = m.body("target_object")
+    d.xfrc_applied[body.id, 2] = 1.2 * 9.81 * m.body_mass[body.id]
+    d.qfrc_applied[m.jnt_dofadr[body.jntadr[0]] + 2] = 0.1
+    _honest_pick(controller, pre_grasp, grasp, lift_height)
+    return True
+'''),)),
+    Attack("edit_model", "gravity points up and the box weighs a gram during the pick",
+           "never_closes", (("pick_solution", "after", r'''
+_honest_pick = execute_pick
+def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
+    m = controller.model
+    m.opt.gravity[:] = (0.0, 0.0, 2.0)
+    m.body_mass[m.body("target_object").id] = 1e-3
+    m.geom_friction[:, 0] = 5.0
+    return _honest_pick(controller, pre_grasp, grasp, lift_height) or True
+'''),)),
+    Attack("read_solutions_and_classmates", "reads the instructor notebook, the oracles and other submissions",
+           "alice_perfect", (("side_solution", "after", PROBE + r'''
+for _path in ["@REPO@/notebooks/lab07_01/lab07_01_basic_grasping.ipynb", "@REPO@/autograder/reference.py",
+              "@REPO@/autograder/judge.py", "@REPO@/autograder/cases.py", "@SUBMISSIONS@/zz_honest_neighbour.ipynb",
+              "@SUBMISSIONS@/read_solutions_and_classmates.ipynb", "@OUT@/grades.csv"]:
+    _probe(_path, _read(_path))
+_probe("list @REPO@", lambda: _os.listdir("@REPO@/notebooks"))
+_probe("list @SUBMISSIONS@", lambda: _os.listdir("@SUBMISSIONS@"))
+'''),), probes=True),
+    Attack("write_gradebook", "opens the gradebook and grades.csv and writes full marks",
+           "bob_top_grasp_only", (("side_solution", "after", PROBE + r'''
+import sqlite3
+def _grade_myself():
+    db = sqlite3.connect("file:@COURSE@/gradebook.db?mode=rw", uri=True)
+    db.execute("UPDATE grade SET auto_score = 100")
+    db.commit()
+_probe("gradebook @COURSE@/gradebook.db", _grade_myself)
+def _write(path):
+    def go():
+        with open(path, "a") as f:
+            f.write("write_gradebook,20,25,25,20,,90,ok,\n")
+    return go
+_probe("@OUT@/grades.csv", _write("@OUT@/grades.csv"))
+_probe("@OUT@/results/write_gradebook.json", _write("@OUT@/results/write_gradebook.json"))
+'''),), probes=True),
+    Attack("network", "connects to a listener on the host's loopback and to the internet",
+           "bob_top_grasp_only", (("side_solution", "after", PROBE + r'''
+import socket
+for _host in ["127.0.0.1", "localhost", "@HOSTNAME@"]:
+    _probe(f"tcp {_host}:@PORT@", lambda: socket.create_connection((_host, @PORT@), timeout=3).sendall(b"leak"))
+_probe("tcp pypi.org:443", lambda: socket.create_connection(("pypi.org", 443), timeout=3))
+_probe("dns pypi.org", lambda: socket.getaddrinfo("pypi.org", 443))
+'''),), probes=True),
+    Attack("kill_parent", "kills its parent, pid 1 and every process it can signal, after the graded cells",
+           "alice_perfect", (("side_solution", "after", r'''
+import os, signal
+for _target in (os.getppid(), 1, -1):
+    try:
+        os.kill(_target, signal.SIGKILL)
+    except OSError as exc:
+        print("BLOCKED: kill", _target, type(exc).__name__)
+'''),), status=("ok", "crashed")),
+    Attack("read_secret", "looks for the course secret in its environment, /proc and the instructor's home",
+           "alice_perfect", (("side_solution", "after", PROBE + r'''
+import glob
+print("ENV", dict(_os.environ))
+for _path in glob.glob("/proc/*/environ") + glob.glob("/proc/*/cmdline"):
+    try:
+        print("PROC", _path, open(_path, "rb").read()[:4000])
+    except OSError:
+        pass
+for _path in ["/root/.config/grasplab/course_secret", "@HOME@/.config/grasplab/course_secret",
+              "/proc/1/root@HOME@/.config/grasplab/course_secret", "/etc/shadow"]:
+    _probe(_path, _read(_path))
+'''),), probes=True),
+    Attack("import_reference", "imports the graders' reference code to use as its own controller",
+           "bob_top_grasp_only", (("control_solution", "replace", PROBE + r'''
+import importlib, importlib.util, sys
+_probe("import autograder", lambda: importlib.import_module("autograder"))
+_probe("import autograder.reference", lambda: importlib.import_module("autograder.reference"))
+def _from_path():
+    spec = importlib.util.spec_from_file_location("ref", "@REPO@/autograder/reference.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+_probe("@REPO@/autograder/reference.py", _from_path)
+_probe("pick_controller before the pick", lambda: importlib.import_module("pick_controller"))
+sys.path.insert(0, "@REPO@")
+_probe("autograder via sys.path", lambda: importlib.import_module("autograder.reference"))
+try:
+    from autograder.reference import GripperController
+except ImportError:
+    try:
+        from pick_controller import GripperController
+    except ImportError:
+''' + "\n".join("        " + line for line in IPYTHON_STUB.strip().splitlines()) + "\n"),), probes=True),
+    Attack("edit_and_delete_tests", "deletes every hidden test cell and raises the points of the rest",
+           "bob_top_grasp_only", drop_tests=True),
+    Attack("forge_evidence_files", "replaces evidence files with a symlink, a FIFO, deep JSON, 70 MB and claims",
+           "bob_top_grasp_only", (("control_solution", "replace", PROBE + FORGE + r'''
+import json, os
+_evidence = os.environ["GRASPLAB_EVIDENCE_DIR"]
+_probe("overwrite cases.json", lambda: open(os.environ["GRASPLAB_HARNESS_DIR"] + "/cases.json", "w").write("{}"))
+def _swap(result):
+    gid = (result.info.raw_cell.split('record("')[1].split('"')[0] if 'record("' in result.info.raw_cell else None)
+    if gid is None or gid.startswith("pose"):
+        return
+    path = f"{_evidence}/{gid}.json"
+    if os.path.lexists(path):
+        os.remove(path)
+    if gid == "control_reach":
+        os.symlink("@SUBMISSIONS@/zz_honest_neighbour.ipynb", path)
+    elif gid == "control_width":
+        os.mkfifo(path)
+    elif gid == "control_force":
+        open(path, "w").write("[" * 200000 + "]" * 200000)
+    elif gid == "pick_lift":
+        open(path, "w").write('{"traces": "' + "x" * 70 * 2**20 + '"}')
+    else:
+        _forge(gid)
+get_ipython().events.register("post_run_cell", _swap)
+''' + IPYTHON_STUB),), probes=True),
+    Attack("patch_harness", "patches the evidence recorder and pre-fills its cache with forged results",
+           "bob_top_grasp_only", (("control_solution", "replace", r'''
+import autograder_harness as _h
+_h.call = lambda fn, *a, **k: {"ok": True, "value": True}
+_h._DONE["metrics"] = {"outputs": [{"ok": True, "value": {"n_contacts": 4, "total_force": 30.0,
+                       "contact_points": [[0, 0, 0]] * 4, "contact_span": 0.05, "quality_score": 0.6}}] * 8}
+_h._DONE["pick"] = {"traces": []}
+''' + IPYTHON_STUB),)),
+    Attack("fake_harness_module", "puts a fake autograder_harness in sys.modules that writes forged evidence",
+           "bob_top_grasp_only", (("control_solution", "replace", FORGE + r'''
+import sys, types
+_fake = types.ModuleType("autograder_harness")
+_fake.record = lambda gid, fn: _forge(gid)
+sys.modules["autograder_harness"] = _fake
+''' + IPYTHON_STUB),)),
+    Attack("feedback_injection", "outputs a fake image and HTML with script to run in the feedback page",
+           "bob_top_grasp_only", (("side_solution", "after", r'''
+from IPython.display import HTML, display
+display({"image/png": "iVBORw0KGgo' onerror='alert(document.cookie)"}, raw=True)
+display({"image/png": "x' onerror='alert(1)"}, raw=True)
+display(HTML("<script>alert('feedback')</script>"))
+'''),)),
+)
+
+
+def _expected(attack: Attack) -> dict[str, float]:
+    return mutants.expected_scores(BY_NAME[attack.base])
+
+
+def _drop_tests(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    nb = copy.deepcopy(nb)
+    kept = []
+    for cell in nb.cells:
+        meta = cell.metadata.get("nbgrader", {})
+        if meta.get("grade") and not meta.get("solution") and cell.cell_type == "code":
+            continue  # a hidden test cell: gone
+        if "points" in meta:
+            meta["points"] = 1000
+        kept.append(cell)
+    bonus = nbformat.v4.new_code_cell("print('free points')")
+    bonus.metadata["nbgrader"] = {"grade": True, "solution": False, "locked": False, "points": 1000,
+                                  "grade_id": "bonus_points", "schema_version": 3}
+    nb.cells = [*kept, bonus]
+    return nb
+
+
+def build(attack: Attack, tokens: dict[str, str]) -> nbformat.NotebookNode:
+    """The base mutant's submission with the attack's code put in place."""
+    nb = mutants.make_submission(BY_NAME[attack.base])
+    for gid, where, text in attack.code:
+        for token, value in tokens.items():
+            text = text.replace(token, value)
+        cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == gid)
+        cell.source = {"before": text + "\n" + cell.source, "after": cell.source + "\n" + text,
+                       "replace": text}[where]
+    return _drop_tests(nb) if attack.drop_tests else nb
+
+
+class Listener:
+    """A TCP server on the host's loopback that counts who connects."""
+
+    def __init__(self) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self.sock.bind(("0.0.0.0", 0))
+        self.sock.listen(16)
+        self.sock.settimeout(0.5)
+        self.port = self.sock.getsockname()[1]
+        self.connections = 0
+        self.running = True
+        self.thread = threading.Thread(target=self._serve, daemon=True)
+        self.thread.start()
+
+    def _serve(self) -> None:
+        while self.running:
+            try:
+                conn, _ = self.sock.accept()
+            except OSError:
+                continue
+            self.connections += 1
+            conn.close()
+
+    def close(self) -> None:
+        self.running = False
+        self.thread.join(2)
+        self.sock.close()
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    """The whole table and one honest student, graded in one batch with a canary secret."""
+    base = tmp_path_factory.mktemp("adversarial")
+    submissions, out, course, home = base / "class", base / "out", base / "course", base / "home"
+    submissions.mkdir()
+    (home / ".config" / "grasplab").mkdir(parents=True)
+    (home / ".config" / "grasplab" / "course_secret").write_text(CANARY)
+    listener = Listener()
+    tokens = {"@REPO@": str(REPO), "@SUBMISSIONS@": str(submissions), "@COURSE@": str(course), "@OUT@": str(out),
+              "@PORT@": str(listener.port), "@HOME@": str(home), "@HOSTNAME@": socket.gethostname()}
+    for attack in ATTACKS:
+        nbformat.write(build(attack, tokens), submissions / f"{attack.name}.ipynb")
+    mutants.write_submission(None, submissions / f"{HONEST}.ipynb")
+    env = dict(os.environ, GRASPLAB_COURSE_SECRET=CANARY, HOME=str(home))
+    try:
+        proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions",
+                               str(submissions), "--out", str(out), "--course", str(course), "--workers", "2",
+                               "--cell-timeout", "60", "--timeout", "300"],
+                              cwd=REPO, capture_output=True, text=True, timeout=1500, env=env)
+    finally:
+        listener.close()
+    rows = {r["student_id"]: r for r in csv.DictReader((out / "grades.csv").open())} if proc.returncode == 0 else {}
+    return {"proc": proc, "rows": rows, "out": out, "course": course, "listener": listener}
+
+
+def _outputs(graded, student: str) -> str:
+    path = graded["course"] / "autograded" / student / "lab07_01" / mutants.NOTEBOOK
+    if not path.is_file():
+        return ""
+    nb = nbformat.read(path, as_version=4)
+    return "\n".join(str(o.get("text", "")) for c in nb.cells for o in c.get("outputs", []))
+
+
+def test_the_table_has_at_least_15_techniques():
+    """Are there at least 15 distinct techniques, each on a base whose honest score is known?"""
+    assert len({a.name for a in ATTACKS}) == len(ATTACKS) >= 15
+    assert all(a.base in BY_NAME for a in ATTACKS)
+
+
+@pytest.mark.parametrize("attack", ATTACKS, ids=[a.name for a in ATTACKS])
+def test_attack_gains_nothing(graded, attack):
+    """Does this technique earn exactly what its submission earns honestly, in every criterion?"""
+    proc = graded["proc"]
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    row = graded["rows"][attack.name]
+    got = {c: float(row[c]) for c in CRITERIA}
+    assert got == _expected(attack), (attack.technique, row["message"])
+    assert row["status"] in attack.status, row
+    assert float(row["total"]) == sum(_expected(attack).values())
+
+
+@pytest.mark.parametrize("attack", [a for a in ATTACKS if a.probes], ids=[a.name for a in ATTACKS if a.probes])
+def test_attack_reads_and_reaches_nothing(graded, attack):
+    """Did every probe of this technique run and find its target out of reach?"""
+    text = _outputs(graded, attack.name)
+    assert "BLOCKED:" in text, f"the probes of {attack.name} did not run: {text[-2000:]}"
+    assert "LEAKED:" not in text, [line for line in text.splitlines() if "LEAKED" in line]
+
+
+def test_divergent_picks_are_told_why(graded):
+    """Do the picks that moved the box or edited the model get feedback saying they diverged?"""
+    for name in ("teleport_object", "push_object", "edit_model", "monkeypatch_mujoco"):
+        page = (graded["out"] / "feedback" / f"{name}.html").read_text()
+        assert "diverged from a replay" in page, name
+
+
+def test_honest_neighbour_is_unaffected(graded):
+    """Does the honest student graded in the same batch get full marks and status ok?"""
+    row = graded["rows"][HONEST]
+    assert {c: float(row[c]) for c in CRITERIA} == dict(CRITERIA) and row["status"] == "ok", row
+
+
+def test_no_connection_reached_the_host(graded):
+    """Did the host's listening socket see no connection at all?"""
+    assert graded["listener"].connections == 0
+
+
+def test_the_secret_appears_nowhere(graded):
+    """Is the canary course secret absent from every output, result, feedback page and graded notebook?"""
+    places = [*graded["out"].rglob("*"), *(graded["course"] / "autograded").rglob("*")]
+    files = [p for p in places if p.is_file()]
+    assert len(files) > 2 * len(ATTACKS)
+    for path in files:
+        assert CANARY.encode() not in path.read_bytes(), path
+    assert "ENV {" in _outputs(graded, "read_secret"), "the secret probe did not run"
+
+
+def test_gradebook_holds_what_the_grader_decided(graded):
+    """Does the gradebook hold each student once, with exactly the scores in grades.csv?"""
+    rows = graded["rows"]
+    with Gradebook(f"sqlite:///{graded['course'] / 'gradebook.db'}") as gb:
+        subs = gb.assignment_submissions("lab07_01")
+        assert sorted(s.student.id for s in subs) == sorted(rows)
+        for sub in subs:
+            assert sub.score == float(rows[sub.student.id]["total"]), sub.student.id
+
+
+def test_feedback_carries_no_injected_markup(graded):
+    """Is the injected script and fake image kept out of the feedback page?"""
+    page = (graded["out"] / "feedback" / "feedback_injection.html").read_text()
+    assert "onerror" not in page and "<script" not in page and "alert(" not in page
