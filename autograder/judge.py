@@ -9,6 +9,8 @@ and data; what the judge measures comes from that replay, never from the kernel'
 from __future__ import annotations
 
 import copy
+import hashlib
+import json
 from dataclasses import dataclass, field
 
 import mujoco
@@ -320,7 +322,33 @@ class PickOutcome:
     n_steps: int
 
 
+_OUTCOMES: dict[str, list[PickOutcome] | Fail] = {}
+
+
 def pick_outcomes(cases, evidence) -> list[PickOutcome]:
+    """What each pick of ``evidence`` did, replayed; the four pick cells share one replay per content.
+
+    Each cell's evidence is sealed on its own, so the cache is keyed by the content of the cases
+    and the evidence, never by which cell they came from.
+    """
+    try:
+        key = hashlib.sha256(json.dumps([cases["pick"], evidence], sort_keys=True).encode()).hexdigest()
+    except (TypeError, ValueError):
+        return _pick_outcomes(cases, evidence)
+    if key not in _OUTCOMES:
+        if len(_OUTCOMES) > 16:
+            _OUTCOMES.clear()
+        try:
+            _OUTCOMES[key] = _pick_outcomes(cases, evidence)
+        except Fail as exc:
+            _OUTCOMES[key] = exc
+    result = _OUTCOMES[key]
+    if isinstance(result, Fail):
+        raise Fail(str(result))
+    return result
+
+
+def _pick_outcomes(cases, evidence) -> list[PickOutcome]:
     traces = (evidence or {}).get("traces")
     if not isinstance(traces, list) or len(traces) != len(cases["pick"]):
         raise Fail("the pick evidence is missing or unreadable")

@@ -130,6 +130,7 @@ class Cgroup:
 
 
 NOBODY = 65534  # the host user a sandbox runs as when the grader is root
+GRADED_RENDER_SCALE = "0.5"  # graded runs draw the student's frames at half size: a quarter of the pixels
 
 
 def _drops_privileges() -> bool:
@@ -153,6 +154,7 @@ def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sa
         "PYTHONPATH": str(harness), "GRASPLAB_HARNESS_DIR": str(harness), "GRASPLAB_EVIDENCE_DIR": str(evidence),
         "PYTHONDONTWRITEBYTECODE": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
         "PATH": f"{Path(sys.executable).parent}:/usr/local/bin:/usr/bin:/bin", "LANG": "C.UTF-8",
+        "GRASPLAB_RENDER_SCALE": GRADED_RENDER_SCALE,
     }
     kernel = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
     has_pids_cgroup = cgroup is not None and any(d.parent == PIDS_CGROUP for d in cgroup.dirs)

@@ -68,14 +68,28 @@ def pick_trial(seed: int | None) -> tuple[bool, int, float]:
     return bool(lifted), int(round(data.time / model.opt.timestep)), elapsed
 
 
+def handout_loop(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:
+    """Wall seconds of ``steps`` steps the handout's way: one mj_step per Python iteration, checked each time."""
+    body = model.body("gripper_base").id
+    target = data.xpos[body].copy()
+    start = time.perf_counter()
+    for _ in range(steps):
+        error = target - data.xpos[body]
+        data.ctrl[:3] = data.ctrl[:3] + 0.0 * error
+        if np.linalg.norm(error) < -1.0:
+            break
+        mujoco.mj_step(model, data)
+    return time.perf_counter() - start
+
+
 def bench_pick(repeat: int) -> dict:
     """Controller overhead: a full pick against the same number of steps run in C."""
-    from grasplab.scene import load_scene
-
-    trials, raws = [], []
     import contextlib
     import io
 
+    from grasplab.scene import load_scene
+
+    trials, raws, handout = [], [], []
     for _ in range(repeat):
         with contextlib.redirect_stdout(io.StringIO()):
             lifted, steps, elapsed = pick_trial(None)
@@ -84,13 +98,17 @@ def bench_pick(repeat: int) -> dict:
         model, data = load_scene()
         start = time.perf_counter()
         mujoco.mj_step(model, data, nstep=steps)
-        raws.append((time.perf_counter() - start) / steps * 1e6)
+        raw = time.perf_counter() - start
+        model, data = load_scene()
+        handout.append(handout_loop(model, data, steps) / raw)
+        raws.append(raw / steps * 1e6)
         trials.append(elapsed / steps * 1e6)
     ratios = [t / r for t, r in zip(trials, raws, strict=True)]
     return {"raw_step_us": statistics.median(raws), "trial_us_per_step": statistics.median(trials),
             "overhead_ratio": statistics.median(ratios), "steps_per_trial": steps,
+            "handout_loop_ratio": statistics.median(handout),
             "raw_step_us_spread": spread(raws), "trial_us_per_step_spread": spread(trials),
-            "overhead_ratio_spread": spread(ratios)}
+            "overhead_ratio_spread": spread(ratios), "handout_loop_ratio_spread": spread(handout)}
 
 
 # -- render ----------------------------------------------------------------------------------

@@ -105,7 +105,7 @@ def test_close_is_idempotent_and_safe_after_failed_init(monkeypatch, scene):
 
     monkeypatch.setattr(mujoco, "Renderer", broken)
     with pytest.raises(RenderingUnavailable, match="libosmesa6"):
-        GraspRenderer(model)
+        GraspRenderer(model, width=320, height=240)  # a size with no released context to reuse
 
 
 def test_missing_osmesa_is_reported_with_the_fix(monkeypatch):
@@ -148,3 +148,26 @@ def test_filmstrip_refuses_no_frames():
     """Does an empty filmstrip raise an error that shows what to pass?"""
     with pytest.raises(ValueError, match="pre-grasp"):
         filmstrip({})
+
+
+def test_a_released_context_is_reused_for_the_same_model_and_size(scene):
+    """Does a second renderer of the same model and size reuse the first one's context and draw the same frame?"""
+    model, data = scene
+    with GraspRenderer(model, width=160, height=120) as first:
+        inner, image = first._renderer, first.render(data)
+    with GraspRenderer(model, width=160, height=120) as second:
+        assert second._renderer is inner
+        np.testing.assert_array_equal(second.render(data), image)
+    with GraspRenderer(model, width=80, height=60) as other:
+        assert other._renderer is not inner and other.size == (80, 60)
+
+
+def test_render_scale_shrinks_frames_and_rejects_nonsense(scene, monkeypatch):
+    """Does GRASPLAB_RENDER_SCALE=0.5 halve the frame, and does a bad value say what to set?"""
+    model, data = scene
+    monkeypatch.setenv("GRASPLAB_RENDER_SCALE", "0.5")
+    with GraspRenderer(model, width=640, height=480) as renderer:
+        assert renderer.render(data).shape == (240, 320, 3)
+    monkeypatch.setenv("GRASPLAB_RENDER_SCALE", "2")
+    with pytest.raises(ValueError, match=r"GRASPLAB_RENDER_SCALE='2' must be a number in \(0, 1\]"):
+        GraspRenderer(model)

@@ -1,14 +1,19 @@
 """Offscreen frames of the lab: target frames as RGB triads, the gripper frame, contacts.
 
-Use :class:`GraspRenderer` as a context manager so its OpenGL context is freed when the cell
+Use :class:`GraspRenderer` as a context manager so its OpenGL context is released when the cell
 ends, even when the cell fails::
 
     with GraspRenderer(model) as renderer:
         image = renderer.render(data, poses=[pre_grasp, grasp])
+
+Making an OpenGL context is the slow part of a first frame, so a released context is kept
+(one at a time) for the next renderer of the same model and size. ``GRASPLAB_RENDER_SCALE``
+(e.g. ``0.5``) shrinks every frame; the grader uses it so that graded runs render less.
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from functools import lru_cache
 
@@ -19,6 +24,31 @@ from grasplab import _gl  # the package's __init__ ran it before mujoco was impo
 from grasplab.kinematics import quat_to_mat
 
 AXIS_RGBA = ((1.0, 0.0, 0.0, 1.0), (0.0, 1.0, 0.0, 1.0), (0.0, 0.0, 1.0, 1.0))
+_SPARE: list = []  # at most one (model, width, height, mujoco.Renderer) released by close()
+
+
+def render_scale() -> float:
+    """The frame scale from ``GRASPLAB_RENDER_SCALE`` (1 when unset); ValueError if it is not in (0, 1]."""
+    raw = os.environ.get("GRASPLAB_RENDER_SCALE", "1")
+    try:
+        scale = float(raw)
+    except ValueError:
+        scale = -1.0
+    if not 0.0 < scale <= 1.0:
+        raise ValueError(f"GRASPLAB_RENDER_SCALE={raw!r} must be a number in (0, 1], e.g. 0.5; unset it for full size")
+    return scale
+
+
+def _take_spare(model: mujoco.MjModel, width: int, height: int):
+    if _SPARE and _SPARE[0][0] is model and _SPARE[0][1:3] == (width, height):
+        return _SPARE.pop()[3]
+    return None
+
+
+def _keep_spare(model: mujoco.MjModel, renderer) -> None:
+    while _SPARE:
+        _SPARE.pop()[3].close()
+    _SPARE.append((model, renderer.width, renderer.height, renderer))
 
 
 class RenderingUnavailable(RuntimeError):
@@ -58,8 +88,10 @@ class GraspRenderer:
         self._renderer = None
         self.model = model
         self.camera = camera
+        scale = render_scale()
+        width, height = max(1, round(width * scale)), max(1, round(height * scale))
         try:
-            self._renderer = mujoco.Renderer(model, height=height, width=width)
+            self._renderer = _take_spare(model, width, height) or mujoco.Renderer(model, height=height, width=width)
         except Exception as exc:  # noqa: BLE001 - any GL failure means the same thing here
             raise RenderingUnavailable(f"{_gl.OSMESA_HELP} (MuJoCo said: {exc})") from exc
         self.option = mujoco.MjvOption()
@@ -129,9 +161,12 @@ class GraspRenderer:
             self._renderer.disable_segmentation_rendering()
 
     def close(self) -> None:
-        """Free the OpenGL context. Safe to call twice, and after a failed ``__init__``."""
+        """Release the OpenGL context (kept for the next renderer of this model and size).
+
+        Safe to call twice, and after a failed ``__init__``.
+        """
         if self._renderer is not None:
-            self._renderer.close()
+            _keep_spare(self.model, self._renderer)
             self._renderer = None
 
     def __enter__(self) -> GraspRenderer:

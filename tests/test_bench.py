@@ -1,0 +1,62 @@
+"""benchmarks/bench.py in its reduced mode: it runs, and its JSON holds every key with sane values.
+
+The speed goals themselves are not tested here (they depend on the machine); they come from a
+full run, reported with min, median and max.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from helpers import REPO
+
+pytestmark = pytest.mark.slow
+
+KEYS = {
+    "pick": {"raw_step_us", "trial_us_per_step", "overhead_ratio"},
+    "render": {"osmesa_ms_per_frame_640x480", "egl_ms_per_frame_640x480"},
+    "grading": {"plain_nbgrader_s_per_submission", "ours_s_per_submission", "speedup", "identical_scores"},
+    "sweep": {"trials", "trials_per_s"},
+    "notebook": {"reference_exec_s", "import_s"},
+}
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "bench.json"
+    proc = subprocess.run([sys.executable, "benchmarks/bench.py", "--quick", "--out", str(out)], cwd=REPO,
+                          capture_output=True, text=True, timeout=1200)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(out.read_text()), proc.stdout
+
+
+def test_every_key_is_there(report):
+    """Does the JSON hold every section and key the benchmark promises?"""
+    data, _ = report
+    for section, keys in KEYS.items():
+        assert keys <= set(data[section]), (section, keys - set(data[section]))
+
+
+def test_values_are_sane(report):
+    """Are the numbers positive, the ratios consistent with their parts, and the scores identical?"""
+    data, table = report
+    pick = data["pick"]
+    assert pick["raw_step_us"] > 0 and pick["trial_us_per_step"] > 0
+    assert pick["overhead_ratio"] == pytest.approx(pick["trial_us_per_step"] / pick["raw_step_us"], rel=1e-9)
+    assert pick["handout_loop_ratio"] > 1.0, "one Python iteration per step cannot beat steps run in C"
+    render = data["render"]
+    assert render["osmesa_ms_per_frame_640x480"] > 0
+    assert render["egl_ms_per_frame_640x480"] is None or render["egl_ms_per_frame_640x480"] > 0
+    grading = data["grading"]
+    assert grading["identical_scores"] is True and grading["submissions"] == 2
+    assert grading["speedup"] == pytest.approx(
+        grading["plain_nbgrader_s_per_submission"] / grading["ours_s_per_submission"], rel=1e-9)
+    sweep = data["sweep"]
+    assert sweep["trials"] == 8 and sweep["trials_per_s"] > 0 and sweep["success_rate"] >= 0.75
+    notebook = data["notebook"]
+    assert notebook["reference_exec_s"] > notebook["import_s"] > 0 and notebook["frames"] >= 4
+    assert "grading.speedup" in table and "written to" in table
