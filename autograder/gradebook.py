@@ -6,10 +6,12 @@ can neither lose nor duplicate an update.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import nbformat
 from nbgrader.api import Gradebook, MissingEntry
+from sqlalchemy.exc import SAWarning
 
 from autograder import course
 from autograder.mutants import NOTEBOOK
@@ -43,7 +45,8 @@ def record(root: Path, student: str, points: dict[str, float], notebook: nbforma
         path = root / "autograded" / student / ASSIGNMENT / NOTEBOOK
         path.parent.mkdir(parents=True, exist_ok=True)
         nbformat.write(notebook, path)
-    with Gradebook(db_url(root)) as gb:
+    with warnings.catch_warnings(), Gradebook(db_url(root)) as gb:
+        warnings.simplefilter("ignore", SAWarning)  # nbgrader's own relationship warnings, not ours to fix
         gb.update_or_create_student(student)
         try:
             gb.find_submission(ASSIGNMENT, student)

@@ -155,6 +155,7 @@ def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sa
         "PYTHONDONTWRITEBYTECODE": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
         "PATH": f"{Path(sys.executable).parent}:/usr/local/bin:/usr/bin:/bin", "LANG": "C.UTF-8",
         "GRASPLAB_RENDER_SCALE": GRADED_RENDER_SCALE,
+        "LP_NUM_THREADS": "1",  # one llvmpipe thread: the grader already runs one kernel per core
     }
     kernel = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
     has_pids_cgroup = cgroup is not None and any(d.parent == PIDS_CGROUP for d in cgroup.dirs)

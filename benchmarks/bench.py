@@ -47,8 +47,13 @@ def spread(samples: list[float]) -> dict[str, float]:
 # -- pick ------------------------------------------------------------------------------------
 
 
-def pick_trial(seed: int | None) -> tuple[bool, int, float]:
-    """One reference top-grasp pick with a 1 s hold: (lifted, simulation steps, wall seconds)."""
+def pick_trial(seed: int | None, *, time_steps: bool = False) -> tuple[bool, int, float, float]:
+    """One reference top-grasp pick with a 1 s hold.
+
+    Returns (lifted, simulation steps, wall seconds of the trial, wall seconds inside mj_step).
+    With ``time_steps``, every ``mujoco.mj_step`` call of the trial is timed, so the last number is
+    the time the same steps take in C; otherwise it is 0.
+    """
     from autograder import reference
     from grasplab.scene import load_scene, object_size
     from grasplab.variants import build_variant, sample_variant
@@ -60,12 +65,25 @@ def pick_trial(seed: int | None) -> tuple[bool, int, float]:
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
     body = model.body("target_object").id
-    start = time.perf_counter()
-    pre, grasp, _ = reference.generate_top_grasp(data.xpos[body].copy(), object_size(model))
-    controller = reference.GripperController(model, data)
-    lifted = reference.execute_pick(controller, pre, grasp)
-    elapsed = time.perf_counter() - start
-    return bool(lifted), int(round(data.time / model.opt.timestep)), elapsed
+    in_c = [0.0]
+    real_step = mujoco.mj_step
+
+    def timed_step(*args, **kwargs):
+        start = time.perf_counter()
+        real_step(*args, **kwargs)
+        in_c[0] += time.perf_counter() - start
+
+    if time_steps:
+        mujoco.mj_step = timed_step
+    try:
+        start = time.perf_counter()
+        pre, grasp, _ = reference.generate_top_grasp(data.xpos[body].copy(), object_size(model))
+        controller = reference.GripperController(model, data)
+        lifted = reference.execute_pick(controller, pre, grasp)
+        elapsed = time.perf_counter() - start
+    finally:
+        mujoco.mj_step = real_step
+    return bool(lifted), int(round(data.time / model.opt.timestep)), elapsed, in_c[0]
 
 
 def handout_loop(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:
@@ -92,17 +110,19 @@ def bench_pick(repeat: int) -> dict:
     trials, raws, handout = [], [], []
     for _ in range(repeat):
         with contextlib.redirect_stdout(io.StringIO()):
-            lifted, steps, elapsed = pick_trial(None)
+            lifted, steps, elapsed, in_c = pick_trial(None, time_steps=True)
         if not lifted:
             raise RuntimeError("the reference pick did not lift the default box")
+        # The raw time is that of the trial's own mj_step calls: the same steps, from the same
+        # states, in C. The handout's loop is compared on the resting scene, against nstep in C there.
+        raws.append(in_c / steps * 1e6)
+        trials.append(elapsed / steps * 1e6)
         model, data = load_scene()
         start = time.perf_counter()
         mujoco.mj_step(model, data, nstep=steps)
-        raw = time.perf_counter() - start
+        resting = time.perf_counter() - start
         model, data = load_scene()
-        handout.append(handout_loop(model, data, steps) / raw)
-        raws.append(raw / steps * 1e6)
-        trials.append(elapsed / steps * 1e6)
+        handout.append(handout_loop(model, data, steps) / resting)
     ratios = [t / r for t, r in zip(trials, raws, strict=True)]
     return {"raw_step_us": statistics.median(raws), "trial_us_per_step": statistics.median(trials),
             "overhead_ratio": statistics.median(ratios), "steps_per_trial": steps,
