@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import io
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from functools import lru_cache
 
 import mujoco
@@ -31,8 +31,8 @@ def _variant_dict(variant: SceneVariant) -> dict:
 
 
 def _aside(variant: SceneVariant) -> SceneVariant:
-    """The same box moved to a table corner, out of the gripper's way."""
-    return SceneVariant((0.16, 0.34), variant.half_size, variant.mass, variant.friction)
+    """The same object moved to a table corner, out of the gripper's way."""
+    return replace(variant, xy=(0.16, 0.34))
 
 
 def _quiet(fn, *args, **kwargs):

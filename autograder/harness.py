@@ -37,7 +37,8 @@ FORCE_SETTLE_STEPS = 300
 def variant_from(case: dict) -> SceneVariant:
     """The SceneVariant of a case's ``variant`` entry."""
     v = case["variant"]
-    return SceneVariant(tuple(v["xy"]), tuple(v["half_size"]), float(v["mass"]), float(v["friction"]))
+    return SceneVariant(tuple(v["xy"]), tuple(v["half_size"]), float(v["mass"]), float(v["friction"]),
+                        str(v.get("shape", "box")), float(v.get("yaw", 0.0)))
 
 
 def get_state(model: mujoco.MjModel, data: mujoco.MjData) -> list[float]:

@@ -1,12 +1,14 @@
-"""grasplab.variants: randomized boxes."""
+"""grasplab.variants: randomized boxes, cylinders and capsules."""
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 
 from grasplab import variants
 from grasplab.scene import scene_ids
+from grasplab.variants import SHAPES, SceneVariant, build_variant, sample_variant
 
 
 def test_samples_stay_in_the_lab_ranges():
@@ -43,3 +45,42 @@ def test_variant_box_rests_on_the_table():
     mujoco.mj_step(model, data, nstep=500)
     z = data.xpos[scene_ids(model).object_body, 2]
     assert abs(z - v.position[2]) < 1e-3
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+def test_each_shape_rests_upright_where_it_was_put(shape):
+    """Does a yawed box, cylinder or capsule compile, keep its bounding box, and rest still on the table?"""
+    variant = SceneVariant((0.52, -0.04), (0.025, 0.025, 0.05), 0.2, 0.9, shape, 0.6)
+    model = build_variant(variant)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    geom = model.geom("target_object_geom").id
+    aabb_half = model.geom_aabb[geom][3:]  # the geom's own bounding box, half-extents
+    np.testing.assert_allclose(aabb_half, variant.half_size, atol=1e-9)
+    mujoco.mj_step(model, data, nstep=500)
+    body = model.body("target_object").id
+    np.testing.assert_allclose(data.xpos[body], variant.position, atol=1e-3)
+    np.testing.assert_allclose(abs(data.xquat[body] @ variant.quat), 1.0, atol=1e-6)
+
+
+def test_sampled_shapes_are_valid_and_defaults_draw_as_before():
+    """Do mixed-shape samples build, and do the default draws still give the main lab's boxes?"""
+    rng = np.random.default_rng(3)
+    seen = set()
+    for _ in range(30):
+        variant = sample_variant(rng, shapes=SHAPES, yaw_range=(-np.pi / 2, np.pi / 2))
+        seen.add(variant.shape)
+        build_variant(variant)
+    assert seen == set(SHAPES)
+    a, b = sample_variant(np.random.default_rng(7)), sample_variant(np.random.default_rng(7), shapes=("box",))
+    assert a == b and a.shape == "box" and a.yaw == 0.0
+
+
+def test_impossible_shapes_say_what_to_change():
+    """Are an oval cylinder and a capsule shorter than its radius refused with the rule they break?"""
+    with pytest.raises(ValueError, match="radius"):
+        SceneVariant((0.5, 0.0), (0.02, 0.03, 0.05), 0.2, 0.9, "cylinder")
+    with pytest.raises(ValueError, match="must exceed its radius"):
+        SceneVariant((0.5, 0.0), (0.03, 0.03, 0.02), 0.2, 0.9, "capsule")
+    with pytest.raises(ValueError, match="is not one of"):
+        SceneVariant((0.5, 0.0), (0.03, 0.03, 0.05), 0.2, 0.9, "torus")
