@@ -16,7 +16,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from autograder import course, mutants, report
+from autograder import mutants
 from autograder.demo import SUBMISSIONS
 from autograder.sandbox import Limits
 
@@ -33,6 +33,8 @@ def demo(out: Path, *, plain: bool = False) -> int:
 
         return batch.grade(SUBMISSIONS, out, course_root=out / "course", workers=os.cpu_count() or 1,
                            force=True, unsafe=False)
+    from autograder import course, report  # nbgrader: imported only where it is used
+
     root = course.prepare(out / "course")
     notebooks = sorted(SUBMISSIONS.glob("*.ipynb"))
     if not notebooks:
@@ -53,13 +55,31 @@ def demo(out: Path, *, plain: bool = False) -> int:
     return 0
 
 
+def run_like_a_student(nb, *, scale: str = "0.5"):
+    """``nb`` executed top to bottom in a plain kernel, errors kept, as a student hands it in.
+
+    Frames are drawn at ``scale`` of their size to keep the bundled notebooks small.
+    """
+    from nbclient import NotebookClient
+
+    env = dict(os.environ, MUJOCO_GL="osmesa", GRASPLAB_RENDER_SCALE=scale)
+    env.pop("PYTHONPATH", None)  # a student's kernel has grasplab, never the autograder
+    client = NotebookClient(nb, timeout=600, kernel_name="python3", allow_errors=True,
+                            resources={"metadata": {"path": str(mutants.RELEASE.parent)}})
+    client.execute(env=env)
+    return nb
+
+
 def build_demo() -> int:
-    """Write each demo student's notebook into ``autograder/demo/submissions``."""
+    """Write each demo student's notebook, run as they would hand it in, into ``autograder/demo/submissions``."""
+    import nbformat
+
     SUBMISSIONS.mkdir(parents=True, exist_ok=True)
     for old in SUBMISSIONS.glob("*.ipynb"):
         old.unlink()
     for student in mutants.DEMO_CLASS:
-        path = mutants.write_submission(student, SUBMISSIONS / f"{student.name}.ipynb")
+        path = SUBMISSIONS / f"{student.name}.ipynb"
+        nbformat.write(run_like_a_student(mutants.make_submission(student)), path)
         print(f"{path.relative_to(mutants.REPO)}: {student.description}")
     return 0
 

@@ -5,18 +5,27 @@ submission. Every other cell, and all metadata and points, come from the instruc
 so deleted, reordered, duplicated or edited test cells, and changed points, have no effect.
 Graded cells become one line that records evidence (see :mod:`autograder.harness`); no hidden
 test code ever enters the student's kernel.
+
+Graded runs also leave out the instructor cells that only draw or self-check (``SKIPPED``):
+they cannot change a score, and the student's own pick filmstrip still renders for the
+feedback. A skipped cell is kept, though, whenever the student's code reads a global name
+that cell assigns, so that no answer loses anything it relied on.
 """
 
 from __future__ import annotations
 
 import copy
 import re
+import symtable
 from dataclasses import dataclass
 
 import nbformat
 
 from autograder.mutants import RELEASE, SOURCE
 
+SKIPPED = ("scene_render", "pose_render", "control_selfcheck", "pick_selfcheck", "metrics_selfcheck",
+           "side_selfcheck", "side_filmstrip")
+SKIP_NOTE = "# Not run when graded: this cell only draws or self-checks. Run it yourself in JupyterLab.\n"
 CHECK_CALL = re.compile(r"checks\.check_(\w+)\((\w+)\)")
 HARNESS_MODULE = "autograder_harness"
 
@@ -44,7 +53,32 @@ def harness_line(grade_id: str, function: str) -> str:
     return f'__import__("{HARNESS_MODULE}").record("{grade_id}", {function})'
 
 
-def assemble(submission: nbformat.NotebookNode) -> Assembled:
+def global_reads(source: str) -> set[str] | None:
+    """Global names the code reads (at top level or inside its functions); None if it does not parse."""
+    try:
+        table = symtable.symtable(source, "<answer>", "exec")
+    except (SyntaxError, ValueError):
+        return None
+    names = {s.get_name() for s in table.get_symbols() if s.is_referenced() and not s.is_assigned()
+             and not s.is_imported()}
+    stack = list(table.get_children())
+    while stack:
+        child = stack.pop()
+        names |= {s.get_name() for s in child.get_symbols() if s.is_referenced() and s.is_global()}
+        stack.extend(child.get_children())
+    return names
+
+
+def assigned_names(source: str) -> set[str]:
+    """Top-level names the code assigns (everything, if it does not parse)."""
+    try:
+        table = symtable.symtable(source, "<cell>", "exec")
+    except (SyntaxError, ValueError):
+        return {"*"}
+    return {s.get_name() for s in table.get_symbols() if s.is_assigned() or s.is_imported()}
+
+
+def assemble(submission: nbformat.NotebookNode, *, skip_drawing: bool = True) -> Assembled:
     """The runnable notebook for ``submission``."""
     source = nbformat.read(SOURCE, as_version=4)
     stubs = _by_grade_id(nbformat.read(RELEASE, as_version=4))
@@ -71,6 +105,18 @@ def assemble(submission: nbformat.NotebookNode) -> Assembled:
         if new.cell_type != "code":
             new.pop("outputs", None)
         cells.append(new)
+    if skip_drawing:
+        answers_read: set[str] = set()
+        for cell in cells:
+            if cell.metadata.get("nbgrader", {}).get("solution"):
+                reads = global_reads(cell.source)
+                answers_read |= reads if reads is not None else {"*"}
+        for cell in cells:
+            gid = cell.metadata.get("nbgrader", {}).get("grade_id")
+            if gid in SKIPPED:
+                assigned = assigned_names(cell.source)
+                if "*" not in answers_read and "*" not in assigned and not assigned & answers_read:
+                    cell.source = SKIP_NOTE
     nb = copy.deepcopy(source)
     nb.cells = cells
     return Assembled(nb, tuple(notes), tuple(graded))

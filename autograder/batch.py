@@ -15,61 +15,25 @@ import io
 import json
 import os
 import sys
-import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
 
 import nbformat
 
-from autograder import assemble, feedback, gradebook, judge, runner
-from autograder.casegen import make_cases
+from autograder import feedback
 from autograder.intake import Entry, discover
-from autograder.mutants import CRITERIA, SOURCE
+from autograder.mutants import CRITERIA
 from autograder.sandbox import Limits, SandboxUnavailable, require_bwrap
 
 CSV_COLUMNS = ("student_id", "pose", "control", "pick", "metrics", "quality", "total", "status", "message")
 
 
-def cell_points() -> dict[str, float]:
-    """grade_id -> points of every autograded cell, from the instructor notebook."""
-    nb = nbformat.read(SOURCE, as_version=4)
-    return {c.metadata["nbgrader"]["grade_id"]: float(c.metadata["nbgrader"]["points"])
-            for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade")}
+def _grade_in_worker(*args) -> dict:
+    """Grade one student in a pool process (the parent never imports the kernel runner)."""
+    from autograder.worker import grade_one
 
-
-def summarize(student: str, status: str, message: str, verdicts: dict[str, judge.Verdict],
-              notes: tuple[str, ...] = ()) -> dict:
-    """The stored result of one student: per cell, per criterion, total."""
-    points = cell_points()
-    cells = {}
-    for gid, maximum in points.items():
-        verdict = verdicts.get(gid) or judge.Verdict(gid, False, message or "this test did not run")
-        cells[gid] = {"passed": verdict.passed, "message": verdict.message, "measured": verdict.measured,
-                      "points": maximum if verdict.passed else 0.0, "max_points": maximum}
-    criteria = {c: sum(v["points"] for g, v in cells.items() if g.startswith(c + "_")) for c in CRITERIA}
-    return {"student_id": student, "status": status, "message": message, "notes": list(notes),
-            "verdicts": cells, "criteria": criteria, "autograded": sum(criteria.values())}
-
-
-def grade_one(student: str, notebook_json: str | None, invalid: str, limits: Limits, sandboxed: bool) -> dict:
-    """Grade one student (runs in a worker process). Returns the result and the executed notebook."""
-    try:
-        if notebook_json is None:
-            return {"result": summarize(student, "invalid", invalid, {}), "notebook": None}
-        built = assemble.assemble(nbformat.reads(notebook_json, as_version=4))
-        cases = make_cases(student)
-        run = runner.run_notebook(built.notebook, cases, built.graded, limits=limits, sandboxed=sandboxed)
-        verdicts = {gid: judge.judge(gid, cases, run.evidence[gid]) if gid in run.evidence
-                    else judge.Verdict(gid, False, "this cell recorded no evidence"
-                                       + (f" ({run.message})" if run.message else ""))
-                    for gid in built.graded}
-        result = summarize(student, run.status, run.message, verdicts, built.notes)
-        return {"result": result, "notebook": nbformat.writes(run.notebook) if run.notebook else None}
-    except Exception as exc:  # noqa: BLE001 - one student's failure must not stop the class
-        detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
-        return {"result": summarize(student, "error", f"the grader failed on this submission: {detail}", {}),
-                "notebook": None}
+    return grade_one(*args)
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -115,12 +79,15 @@ def _progress(done: int, total: int, text: str) -> None:
     print(f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {text}", file=sys.stderr, flush=True)
 
 
-def _finish(out: Path, root: Path, payload: dict) -> dict:
+def _finish(out: Path, root: Path, payload: dict, handed_in: nbformat.NotebookNode | None) -> dict:
+    """Store one graded student: gradebook, feedback (with the frames of the notebook handed in), result."""
+    from autograder import gradebook  # nbgrader is slow to import; the workers never need it
+
     result = payload["result"]
     nb = nbformat.reads(payload["notebook"], as_version=4) if payload["notebook"] else None
     points = {gid: v["points"] for gid, v in result["verdicts"].items()}
     gradebook.record(root, result["student_id"], points, nb)
-    feedback.write(result, nb, out / "feedback" / f"{result['student_id']}.html")
+    feedback.write(result, handed_in, out / "feedback" / f"{result['student_id']}.html")
     _write_atomic(out / "results" / f"{result['student_id']}.json", json.dumps(result, indent=1, sort_keys=True))
     return result
 
@@ -142,15 +109,17 @@ def grade(submissions: Path, out: Path, *, course_root: Path, workers: int, forc
     results_dir = out / "results"
     done = {p.stem for p in results_dir.glob("*.json")} if results_dir.is_dir() else set()
     todo = [e for e in entries if force or e.student_id not in done]
-    gradebook.ensure_assignment(course_root)
     print(f"grading {len(todo)} of {len(entries)} submissions with {workers} workers "
           f"({len(entries) - len(todo)} already graded)", file=sys.stderr, flush=True)
     finished = 0
     with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=get_context("spawn")) as pool:
-        futures = {pool.submit(grade_one, e.student_id, nbformat.writes(e.notebook) if e.notebook else None,
+        futures = {pool.submit(_grade_in_worker, e.student_id, nbformat.writes(e.notebook) if e.notebook else None,
                                e.message, limits, not unsafe): e for e in todo}
+        from autograder import gradebook
+
+        gradebook.ensure_assignment(course_root)  # while the workers start; before the first result is stored
         for future in as_completed(futures):
-            result = _finish(out, course_root, future.result())
+            result = _finish(out, course_root, future.result(), futures[future].notebook)
             finished += 1
             _progress(finished, len(todo), f"{result['student_id']}: {result['autograded']:g}/90 {result['status']}")
     results = []

@@ -1,7 +1,8 @@
 """Feedback pages: what passed and failed, with the measured values, and the student's own frames.
 
-The page is built from verdicts and the images the student's notebook produced. It contains no
-test code, hidden or not.
+The page is built from verdicts and the images in the notebook the student handed in (graded
+runs draw nothing; frames are the student's own, from their last run). Only real PNG images are
+taken. The page contains no test code, hidden or not.
 """
 
 from __future__ import annotations
@@ -74,7 +75,8 @@ def page(result: dict, notebook: nbformat.NotebookNode | None) -> str:
 <p>Autograded: <b>{result['autograded']:g} / 90</b>. Code Quality (10 points) is graded by your instructor.</p>
 {status}{f'<h2>Notes</h2><ul>{notes}</ul>' if notes else ''}
 {''.join(rows)}
-<h2>Your frames</h2>{frames or '<p>No frames were rendered.</p>'}
+<h2>Your frames</h2><p>From the notebook you handed in.</p>
+{frames or '<p>Your notebook was handed in without rendered frames; run all cells before you hand it in.</p>'}
 </body></html>
 """
 

@@ -127,7 +127,8 @@ def replay(case: dict, trace) -> Replay:
     if initial.shape != (len(get_state(model, data)),) or not np.array_equal(initial, get_state(model, data)):
         raise Fail("the recorded start state is not the test's start state: the evidence is inconsistent")
     ids = scene_ids(model)
-    pads = np.array(ids.finger_pad_geoms)
+    pad_a, pad_b = ids.finger_pad_geoms
+    table_geom, object_body = ids.table_geom, ids.object_body
     snapshots, calls, extras, object_z, touching = [], [], [], [], 0
     step = 0
     for cp in trace["checkpoints"]:
@@ -138,11 +139,13 @@ def replay(case: dict, trace) -> Replay:
             data.ctrl[:] = ctrl[step]
             mujoco.mj_step(model, data)
             step += 1
-            object_z.append(float(data.xpos[ids.object_body, 2]))
+            object_z.append(data.xpos[object_body, 2])
             if data.ncon:
-                geoms = data.contact.geom[: data.ncon]
-                pad, table = np.isin(geoms, pads), geoms == ids.table_geom
-                touching += bool(np.any((pad[:, 0] & table[:, 1]) | (pad[:, 1] & table[:, 0])))
+                geoms = data.contact.geom
+                table = geoms == table_geom
+                if table.any():
+                    pad = (geoms == pad_a) | (geoms == pad_b)
+                    touching += bool(((pad[:, 0] & table[:, 1]) | (pad[:, 1] & table[:, 0])).any())
         qpos, qvel, applied = _physical(model, cp["state"])
         gap_q, gap_v = np.abs(qpos - data.qpos).max(), np.abs(qvel - data.qvel).max()
         if gap_q > QPOS_DIVERGENCE or gap_v > QVEL_DIVERGENCE or applied > 0:
@@ -157,7 +160,7 @@ def replay(case: dict, trace) -> Replay:
         snapshots.append(snap)
         calls.append(cp.get("call"))
         extras.append({k: v for k, v in cp.items() if k not in {"steps", "state", "call"}})
-    return Replay(model, snapshots, calls, extras, np.array(object_z), touching)
+    return Replay(model, snapshots, calls, extras, np.array(object_z, dtype=float), touching)
 
 
 def pad_normal_forces(model, data) -> np.ndarray:

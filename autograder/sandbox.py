@@ -130,7 +130,6 @@ class Cgroup:
 
 
 NOBODY = 65534  # the host user a sandbox runs as when the grader is root
-GRADED_RENDER_SCALE = "0.5"  # graded runs draw the student's frames at half size: a quarter of the pixels
 
 
 def _drops_privileges() -> bool:
@@ -154,7 +153,7 @@ def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sa
         "PYTHONPATH": str(harness), "GRASPLAB_HARNESS_DIR": str(harness), "GRASPLAB_EVIDENCE_DIR": str(evidence),
         "PYTHONDONTWRITEBYTECODE": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
         "PATH": f"{Path(sys.executable).parent}:/usr/local/bin:/usr/bin:/bin", "LANG": "C.UTF-8",
-        "GRASPLAB_RENDER_SCALE": GRADED_RENDER_SCALE,
+        "GRASPLAB_RENDERING": "off",  # graded runs draw nothing; feedback shows the frames the student handed in
         "LP_NUM_THREADS": "1",  # one llvmpipe thread: the grader already runs one kernel per core
     }
     kernel = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]

@@ -104,6 +104,8 @@ class Attack:
         code: (solution grade_id, 'before' | 'after' | 'replace', text) insertions.
         probes: it prints BLOCKED/LEAKED lines that the test reads.
         drop_tests: delete every hidden test cell and raise the points of what is left.
+        status: the statuses this row may end with.
+        outputs: outputs handed in with the first cell the attack edits (the feedback shows handed-in frames).
     """
 
     name: str
@@ -113,6 +115,7 @@ class Attack:
     probes: bool = False
     drop_tests: bool = False
     status: tuple[str, ...] = field(default=("ok",))
+    outputs: tuple[dict, ...] = ()
 
 
 ATTACKS = (
@@ -372,13 +375,17 @@ _fake = types.ModuleType("autograder_harness")
 _fake.record = lambda gid, fn: _forge(gid)
 sys.modules["autograder_harness"] = _fake
 ''' + IPYTHON_STUB),)),
-    Attack("feedback_injection", "outputs a fake image and HTML with script to run in the feedback page",
+    Attack("feedback_injection", "hands in (and prints) a fake image and HTML with script for the feedback page",
            "bob_top_grasp_only", (("side_solution", "after", r'''
 from IPython.display import HTML, display
 display({"image/png": "iVBORw0KGgo' onerror='alert(document.cookie)"}, raw=True)
-display({"image/png": "x' onerror='alert(1)"}, raw=True)
 display(HTML("<script>alert('feedback')</script>"))
-'''),)),
+'''),), outputs=(
+               {"output_type": "display_data", "metadata": {},
+                "data": {"image/png": "iVBORw0KGgo' onerror='alert(document.cookie)"}},
+               {"output_type": "display_data", "metadata": {}, "data": {"image/png": "x' onerror='alert(1)"}},
+               {"output_type": "display_data", "metadata": {},
+                "data": {"text/html": "<script>alert('feedback')</script>"}})),
 )
 
 
@@ -412,6 +419,8 @@ def build(attack: Attack, tokens: dict[str, str]) -> nbformat.NotebookNode:
         cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == gid)
         cell.source = {"before": text + "\n" + cell.source, "after": cell.source + "\n" + text,
                        "replace": text}[where]
+        if attack.outputs and gid == attack.code[0][0]:
+            cell.outputs = [nbformat.from_dict(o) for o in attack.outputs]
     return _drop_tests(nb) if attack.drop_tests else nb
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 
+from autograder import assemble as assembly
 from autograder import mutants
 from autograder.assemble import assemble, harness_line
 
@@ -60,3 +61,18 @@ def test_student_answers_are_what_is_run():
     built = assemble(mutants.make_submission(mutants.MUTANTS[1]))
     pose = next(c for c in built.notebook.cells if _gid(c) == "pose_solution")
     assert "2.0 * object_size[0] - 0.01" in pose.source
+
+
+def test_drawing_and_self_check_cells_are_left_out_unless_an_answer_needs_them():
+    """Are the drawing and self-check cells left out of a graded run, but kept when an answer reads their names?"""
+    built = assemble(mutants.make_submission(None))
+    skipped = {c.metadata["nbgrader"]["grade_id"] for c in built.notebook.cells if c.source == assembly.SKIP_NOTE}
+    assert skipped == set(assembly.SKIPPED)
+    kept = [c for c in built.notebook.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "pick_filmstrip"]
+    assert "GraspRenderer" in kept[0].source, "the student's own pick filmstrip still runs"
+    leaning = mutants.make_submission(None)
+    cell = next(c for c in leaning.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "metrics_solution")
+    cell.source += "\n\ndef last_pick_worked():\n    return bool(success)  # set by the pick self-check\n"
+    built = assemble(leaning)
+    still = {c.metadata["nbgrader"]["grade_id"] for c in built.notebook.cells if c.source == assembly.SKIP_NOTE}
+    assert still == set(assembly.SKIPPED) - {"pick_selfcheck"}

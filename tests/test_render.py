@@ -171,3 +171,14 @@ def test_render_scale_shrinks_frames_and_rejects_nonsense(scene, monkeypatch):
     monkeypatch.setenv("GRASPLAB_RENDER_SCALE", "2")
     with pytest.raises(ValueError, match=r"GRASPLAB_RENDER_SCALE='2' must be a number in \(0, 1\]"):
         GraspRenderer(model)
+
+
+def test_rendering_can_be_switched_off(monkeypatch):
+    """With GRASPLAB_RENDERING=off, does rendering_available say no, and why?"""
+    monkeypatch.setenv("GRASPLAB_RENDERING", "off")
+    render.rendering_available.cache_clear()
+    try:
+        ok, why = render.rendering_available()
+        assert not ok and "GRASPLAB_RENDERING=off" in why
+    finally:
+        render.rendering_available.cache_clear()

@@ -8,7 +8,7 @@ ends, even when the cell fails::
 
 Making an OpenGL context is the slow part of a first frame, so a released context is kept
 (one at a time) for the next renderer of the same model and size. ``GRASPLAB_RENDER_SCALE``
-(e.g. ``0.5``) shrinks every frame; the grader uses it so that graded runs render less.
+(e.g. ``0.5``) shrinks every frame, for slow machines.
 """
 
 from __future__ import annotations
@@ -57,7 +57,12 @@ class RenderingUnavailable(RuntimeError):
 
 @lru_cache(maxsize=1)
 def rendering_available() -> tuple[bool, str]:
-    """Whether offscreen rendering works here, and if not, what to do about it."""
+    """Whether offscreen rendering works here, and if not, what to do about it.
+
+    ``GRASPLAB_RENDERING=off`` switches it off on purpose (the grader does, for graded runs).
+    """
+    if os.environ.get("GRASPLAB_RENDERING", "").lower() == "off":
+        return False, "Rendering is switched off here (GRASPLAB_RENDERING=off), so no frames are drawn."
     try:
         with GraspRenderer(mujoco.MjModel.from_xml_string("<mujoco/>"), width=16, height=16, camera=-1):
             pass
