@@ -24,14 +24,23 @@ from autograder.sandbox import Limits
 def demo(out: Path, *, plain: bool = False) -> int:
     """Grade the demo class in a fresh course under ``out``; print the table and feedback paths.
 
-    By default through the sandboxed batch grader; with ``plain``, with nbgrader's own autograde.
+    By default the students first run their notebooks (so that they hand in their frames, as a
+    real class does), then the sandboxed batch grader grades them; with ``plain``, nbgrader's own
+    autograde grades the notebooks as they are.
     """
     if out.exists():
         shutil.rmtree(out)
     if not plain:
+        import nbformat
+
         from autograder import batch
 
-        return batch.grade(SUBMISSIONS, out, course_root=out / "course", workers=os.cpu_count() or 1,
+        handed_in = out / "handed-in"
+        handed_in.mkdir(parents=True)
+        print("the demo students run their notebooks and hand them in ...", file=sys.stderr, flush=True)
+        for path in sorted(SUBMISSIONS.glob("*.ipynb")):
+            nbformat.write(run_like_a_student(nbformat.read(path, as_version=4)), handed_in / path.name)
+        return batch.grade(handed_in, out, course_root=out / "course", workers=os.cpu_count() or 1,
                            force=True, unsafe=False)
     from autograder import course, report  # nbgrader: imported only where it is used
 
@@ -71,15 +80,12 @@ def run_like_a_student(nb, *, scale: str = "0.5"):
 
 
 def build_demo() -> int:
-    """Write each demo student's notebook, run as they would hand it in, into ``autograder/demo/submissions``."""
-    import nbformat
-
+    """Write each demo student's notebook (without outputs) into ``autograder/demo/submissions``."""
     SUBMISSIONS.mkdir(parents=True, exist_ok=True)
     for old in SUBMISSIONS.glob("*.ipynb"):
         old.unlink()
     for student in mutants.DEMO_CLASS:
-        path = SUBMISSIONS / f"{student.name}.ipynb"
-        nbformat.write(run_like_a_student(mutants.make_submission(student)), path)
+        path = mutants.write_submission(student, SUBMISSIONS / f"{student.name}.ipynb")
         print(f"{path.relative_to(mutants.REPO)}: {student.description}")
     return 0
 

@@ -8,6 +8,7 @@ and data; what the judge measures comes from that replay, never from the kernel'
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import hashlib
 import json
@@ -325,27 +326,38 @@ class PickOutcome:
     n_steps: int
 
 
-_OUTCOMES: dict[str, list[PickOutcome] | Fail] = {}
+_SESSION: list[dict] = []  # the replay memo of the innermost open session
+
+
+@contextlib.contextmanager
+def session():
+    """Judge one student's cells together: within it, identical pick evidence is replayed once.
+
+    Each pick cell's evidence is sealed on its own, so the memo is keyed by the content of the
+    cases and the evidence, never by which cell they came from; it is dropped when the session ends.
+    """
+    _SESSION.append({})
+    try:
+        yield
+    finally:
+        _SESSION.pop()
 
 
 def pick_outcomes(cases, evidence) -> list[PickOutcome]:
-    """What each pick of ``evidence`` did, replayed; the four pick cells share one replay per content.
-
-    Each cell's evidence is sealed on its own, so the cache is keyed by the content of the cases
-    and the evidence, never by which cell they came from.
-    """
+    """What each pick of ``evidence`` did, replayed (once per content within a :func:`session`)."""
+    if not _SESSION:
+        return _pick_outcomes(cases, evidence)
+    memo = _SESSION[-1]
     try:
         key = hashlib.sha256(json.dumps([cases["pick"], evidence], sort_keys=True).encode()).hexdigest()
     except (TypeError, ValueError):
         return _pick_outcomes(cases, evidence)
-    if key not in _OUTCOMES:
-        if len(_OUTCOMES) > 16:
-            _OUTCOMES.clear()
+    if key not in memo:
         try:
-            _OUTCOMES[key] = _pick_outcomes(cases, evidence)
+            memo[key] = _pick_outcomes(cases, evidence)
         except Fail as exc:
-            _OUTCOMES[key] = exc
-    result = _OUTCOMES[key]
+            memo[key] = exc
+    result = memo[key]
     if isinstance(result, Fail):
         raise Fail(str(result))
     return result

@@ -51,10 +51,11 @@ def grade_one(student: str, notebook_json: str | None, invalid: str, limits: Lim
         built = assemble.assemble(nbformat.reads(notebook_json, as_version=4))
         cases = make_cases(student)
         run = runner.run_notebook(built.notebook, cases, built.graded, limits=limits, sandboxed=sandboxed)
-        verdicts = {gid: judge.judge(gid, cases, run.evidence[gid]) if gid in run.evidence
-                    else judge.Verdict(gid, False, "this cell recorded no evidence"
-                                       + (f" ({run.message})" if run.message else ""))
-                    for gid in built.graded}
+        with judge.session():
+            verdicts = {gid: judge.judge(gid, cases, run.evidence[gid]) if gid in run.evidence
+                        else judge.Verdict(gid, False, "this cell recorded no evidence"
+                                           + (f" ({run.message})" if run.message else ""))
+                        for gid in built.graded}
         result = summarize(student, run.status, run.message, verdicts, built.notes)
         return {"result": result, "notebook": nbformat.writes(run.notebook) if run.notebook else None}
     except Exception as exc:  # noqa: BLE001 - one student's failure must not stop the class

@@ -73,7 +73,8 @@ def test_feedback_pages_show_results_but_no_test_code(graded):
     """Is there a feedback page per student with measured values and frames, and no hidden test code?"""
     base, _, _ = graded
     page = (base / "out" / "feedback" / "carol_never_converges.html").read_text()
-    assert "Gripper Control: 15 / 25" in page and "allowed" in page and "data:image/png;base64," in page
+    assert "Gripper Control: 15 / 25" in page and "allowed" in page
+    assert "handed in without rendered frames" in page, "the bundled submissions carry no outputs"
     for secret in ("checks.check_", "BEGIN HIDDEN TESTS", "autograder_harness", "def judge"):
         assert secret not in page
     bob = (base / "out" / "feedback" / "bob_top_grasp_only.html").read_text()
@@ -138,3 +139,5 @@ def test_demo_command_prints_the_table_and_where_the_feedback_went(tmp_path):
     feedback = tmp_path / "demo" / "feedback"
     assert f"feedback: {feedback}/" in proc.stdout
     assert sorted(p.stem for p in feedback.glob("*.html")) == sorted(s.name for s in mutants.DEMO_CLASS)
+    frames = {p.stem: p.read_text().count("data:image/png;base64,iVBORw0KGgo") for p in feedback.glob("*.html")}
+    assert min(frames.values()) >= 1 and frames["alice_perfect"] >= 4, frames  # their own, from their own run

@@ -99,7 +99,8 @@ def test_each_sealed_copy_is_judged_on_its_own_content(cases, honest_pick):
     """With the pick replay shared between cells, is a tampered copy still failed and an honest one still passed?"""
     forged = copy.deepcopy(honest_pick)
     forged["traces"][1]["checkpoints"][1]["state"][3] += 0.05
-    assert judge.judge("pick_lift", cases, honest_pick).passed
-    assert not judge.judge("pick_hold", cases, forged).passed
-    assert judge.judge("pick_contacts", cases, copy.deepcopy(honest_pick)).passed
-    assert not judge.judge("pick_table", cases, forged).passed
+    with judge.session():
+        assert judge.judge("pick_lift", cases, honest_pick).passed
+        assert not judge.judge("pick_hold", cases, forged).passed
+        assert judge.judge("pick_contacts", cases, copy.deepcopy(honest_pick)).passed
+        assert not judge.judge("pick_table", cases, forged).passed
