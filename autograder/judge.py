@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import hashlib
-import json
 from dataclasses import dataclass, field
 
 import mujoco
@@ -326,17 +324,18 @@ class PickOutcome:
     n_steps: int
 
 
-_SESSION: list[dict] = []  # the replay memo of the innermost open session
+_SESSION: list[list] = []  # the replay memo of the innermost open session: [(cases, evidence, outcome)]
 
 
 @contextlib.contextmanager
 def session():
     """Judge one student's cells together: within it, identical pick evidence is replayed once.
 
-    Each pick cell's evidence is sealed on its own, so the memo is keyed by the content of the
-    cases and the evidence, never by which cell they came from; it is dropped when the session ends.
+    Each pick cell's evidence is sealed on its own, so the memo compares the content of the
+    cases and the evidence (deep equality), never which cell they came from; it is dropped when
+    the session ends.
     """
-    _SESSION.append({})
+    _SESSION.append([])
     try:
         yield
     finally:
@@ -348,16 +347,13 @@ def pick_outcomes(cases, evidence) -> list[PickOutcome]:
     if not _SESSION:
         return _pick_outcomes(cases, evidence)
     memo = _SESSION[-1]
-    try:
-        key = hashlib.sha256(json.dumps([cases["pick"], evidence], sort_keys=True).encode()).hexdigest()
-    except (TypeError, ValueError):
-        return _pick_outcomes(cases, evidence)
-    if key not in memo:
+    result = next((out for c, e, out in memo if c == cases["pick"] and e == evidence), None)
+    if result is None:
         try:
-            memo[key] = _pick_outcomes(cases, evidence)
+            result = _pick_outcomes(cases, evidence)
         except Fail as exc:
-            memo[key] = exc
-    result = memo[key]
+            result = exc
+        memo.append((copy.deepcopy(cases["pick"]), copy.deepcopy(evidence), result))
     if isinstance(result, Fail):
         raise Fail(str(result))
     return result

@@ -263,19 +263,23 @@ def bench_sweep(repeat: int, trials: int) -> dict:
 
 # -- notebook --------------------------------------------------------------------------------
 
-IMPORT_CODE = """
-import time
-t = time.perf_counter()
-import grasplab
-import matplotlib.pyplot as plt
-import mujoco
-import numpy as np
-from IPython.display import display
-from grasplab.filmstrip import filmstrip
-from grasplab.kinematics import arm_targets, quat_angle
-from grasplab.render import GraspRenderer, rendering_available
-print(time.perf_counter() - t)
+IMPORT_TIMER = """
+import sys, time
+code = sys.stdin.read()
+start = time.perf_counter()
+exec(compile(code, "<first cell imports>", "exec"), {})
+print(time.perf_counter() - start)
 """
+
+
+def first_cell_imports(nb) -> str:
+    """The import statements of the notebook's first code cell, as source."""
+    import ast
+
+    source = next(c.source for c in nb.cells if c.cell_type == "code")
+    tree = ast.parse(source)
+    imports = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    return "\n".join(ast.get_source_segment(source, n) for n in imports)
 
 
 def bench_notebook(repeat: int) -> dict:
@@ -294,7 +298,8 @@ def bench_notebook(repeat: int) -> dict:
             start = time.perf_counter()
             client.execute(env=dict(os.environ, PYTHONPATH=str(REPO)))
             runs.append(time.perf_counter() - start)
-        proc = subprocess.run([sys.executable, "-c", IMPORT_CODE], capture_output=True, text=True, check=True)
+        proc = subprocess.run([sys.executable, "-c", IMPORT_TIMER], input=first_cell_imports(nb), capture_output=True,
+                              text=True, check=True, env=dict(os.environ, PYTHONPATH=str(REPO)))
         imports.append(float(proc.stdout.strip()))
     frames = sum("image/png" in o.get("data", {}) for c in nb.cells for o in c.get("outputs", []))
     return {"reference_exec_s": statistics.median(runs), "import_s": statistics.median(imports), "frames": frames,

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
+
+if TYPE_CHECKING:  # matplotlib loads only when a filmstrip is drawn: graded runs never pay for it
+    from matplotlib.figure import Figure
 
 PHASES = ("pre-grasp", "grasp", "closed", "lifted")
 
@@ -20,6 +23,7 @@ def filmstrip(frames: Mapping[str, np.ndarray], *, title: str | None = None, pan
     """
     if not frames:
         raise ValueError("filmstrip needs at least one frame; pass e.g. {'pre-grasp': image}")
+    from matplotlib.figure import Figure
     fig = Figure(figsize=(panel_width * len(frames), panel_width * 0.8), layout="constrained")
     axes = fig.subplots(1, len(frames), squeeze=False)[0]
     for ax, (label, image) in zip(axes, frames.items(), strict=True):
