@@ -13,6 +13,7 @@ Making an OpenGL context is the slow part of a first frame, so a released contex
 
 from __future__ import annotations
 
+import atexit
 import os
 from collections.abc import Sequence
 from functools import lru_cache
@@ -45,10 +46,17 @@ def _take_spare(model: mujoco.MjModel, width: int, height: int):
     return None
 
 
-def _keep_spare(model: mujoco.MjModel, renderer) -> None:
+def _close_spares() -> None:
     while _SPARE:
         _SPARE.pop()[3].close()
+
+
+def _keep_spare(model: mujoco.MjModel, renderer) -> None:
+    _close_spares()
     _SPARE.append((model, renderer.width, renderer.height, renderer))
+
+
+atexit.register(_close_spares)  # free the kept context while OpenGL can still be called
 
 
 class RenderingUnavailable(RuntimeError):

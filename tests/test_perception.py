@@ -1,0 +1,87 @@
+"""autograder.perception: a box's pose and size from the top camera's depth and segmentation images."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+
+import mujoco
+import numpy as np
+import pytest
+
+from autograder import reference
+from autograder.perception import estimate_box, min_area_rectangle
+from grasplab.render import GraspRenderer, rendering_available
+from grasplab.variants import build_variant, sample_variant
+
+pytestmark = pytest.mark.skipif(not rendering_available()[0], reason="needs offscreen rendering (libosmesa6)")
+
+GANTRY_X, GANTRY_Y = 7, 8  # qpos addresses of the gantry slides
+
+
+def _seen(variant):
+    """Model, data and the top camera's depth and segmentation, with the gripper parked out of view."""
+    model = build_variant(variant)
+    data = mujoco.MjData(model)
+    data.qpos[[GANTRY_X, GANTRY_Y]] = (-0.35, 0.35)
+    mujoco.mj_forward(model, data)
+    with GraspRenderer(model, width=1280, height=960, camera="top") as renderer:
+        return model, data, renderer.depth(data), renderer.segmentation(data)
+
+
+def _errors(variant, estimate):
+    """(position m, yaw rad, size m) errors, with the box's axes matched (it looks the same turned by 90 deg)."""
+    best = None
+    for turn, order in ((0.0, [0, 1, 2]), (np.pi / 2, [1, 0, 2])):
+        yaw = abs((estimate.yaw + turn - variant.yaw + np.pi / 2) % np.pi - np.pi / 2)
+        size = float(np.abs(estimate.half_size[order] - np.array(variant.half_size)).max())
+        if best is None or size < best[1]:
+            best = (yaw, size)
+    return float(np.linalg.norm(estimate.position - variant.position)), best[0], best[1]
+
+
+def test_rectangle_of_a_known_square():
+    """Is the smallest rectangle around a turned square that square: its centre, angle and half-side?"""
+    angle = 0.3
+    corners = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * 0.02
+    rot = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    centre, found, half = min_area_rectangle(corners @ rot.T + [0.5, 0.1])
+    np.testing.assert_allclose(centre, [0.5, 0.1], atol=1e-12)
+    np.testing.assert_allclose(half, [0.02, 0.02], atol=1e-12)
+    assert abs((found - angle + np.pi / 4) % (np.pi / 2) - np.pi / 4) < 1e-9
+
+
+def test_randomized_boxes_within_5_mm_5_deg_3_mm():
+    """On 20 randomized, turned boxes, is the estimate within 5 mm, 5 degrees and 3 mm of the truth?"""
+    rng = np.random.default_rng(0)
+    worst = np.zeros(3)
+    for _ in range(20):
+        variant = sample_variant(rng, yaw_range=(-np.pi / 2, np.pi / 2))
+        model, data, depth, seg = _seen(variant)
+        estimate = estimate_box(model, data, depth, seg, "top", model.geom("target_object_geom").id)
+        worst = np.maximum(worst, _errors(variant, estimate))
+    assert worst[0] <= 0.005 and np.degrees(worst[1]) <= 5.0 and worst[2] <= 0.003, worst
+
+
+def test_the_estimate_feeds_the_main_labs_planner_and_picks():
+    """Does the main lab's top grasp, planned from the estimate alone, lift boxes 5 cm?"""
+    rng = np.random.default_rng(4)
+    lifted = 0
+    for _ in range(5):
+        variant = sample_variant(rng)  # the main lab's planner grasps along x: boxes without yaw
+        model, data, depth, seg = _seen(variant)
+        estimate = estimate_box(model, data, depth, seg, "top", model.geom("target_object_geom").id)
+        pre, grasp, _ = reference.generate_top_grasp(estimate.position, estimate.half_size)
+        mujoco.mj_resetData(model, data)
+        mujoco.mj_forward(model, data)
+        with contextlib.redirect_stdout(io.StringIO()):
+            lifted += bool(reference.execute_pick(reference.GripperController(model, data), pre, grasp))
+    assert lifted == 5
+
+
+def test_an_unseen_box_says_what_to_do():
+    """If the gripper hides the box, is the error telling the student to move it or change camera?"""
+    variant = sample_variant(np.random.default_rng(1))
+    model, data, depth, seg = _seen(variant)
+    with pytest.raises(ValueError, match="move the gripper out of its view"):
+        estimate_box(model, data, depth, np.full_like(seg, -1), "top", model.geom("target_object_geom").id)
