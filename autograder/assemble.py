@@ -69,12 +69,12 @@ def global_reads(source: str) -> set[str] | None:
     return names
 
 
-def assigned_names(source: str) -> set[str]:
-    """Top-level names the code assigns (everything, if it does not parse)."""
+def assigned_names(source: str) -> set[str] | None:
+    """Top-level names the code assigns; None if it does not parse."""
     try:
         table = symtable.symtable(source, "<cell>", "exec")
     except (SyntaxError, ValueError):
-        return {"*"}
+        return None
     return {s.get_name() for s in table.get_symbols() if s.is_assigned() or s.is_imported()}
 
 
@@ -106,17 +106,14 @@ def assemble(submission: nbformat.NotebookNode, *, skip_drawing: bool = True) ->
             new.pop("outputs", None)
         cells.append(new)
     if skip_drawing:
-        answers_read: set[str] = set()
-        for cell in cells:
-            if cell.metadata.get("nbgrader", {}).get("solution"):
-                reads = global_reads(cell.source)
-                answers_read |= reads if reads is not None else {"*"}
-        for cell in cells:
-            gid = cell.metadata.get("nbgrader", {}).get("grade_id")
-            if gid in SKIPPED:
-                assigned = assigned_names(cell.source)
-                if "*" not in answers_read and "*" not in assigned and not assigned & answers_read:
-                    cell.source = SKIP_NOTE
+        reads = [global_reads(c.source) for c in cells if c.metadata.get("nbgrader", {}).get("solution")]
+        if all(r is not None for r in reads):  # an answer that does not parse keeps every cell
+            answers_read = set().union(*reads)
+            for cell in cells:
+                if cell.metadata.get("nbgrader", {}).get("grade_id") in SKIPPED:
+                    assigned = assigned_names(cell.source)
+                    if assigned is not None and not assigned & answers_read:
+                        cell.source = SKIP_NOTE
     nb = copy.deepcopy(source)
     nb.cells = cells
     return Assembled(nb, tuple(notes), tuple(graded))

@@ -353,7 +353,7 @@ def pick_outcomes(cases, evidence) -> list[PickOutcome]:
             result = _pick_outcomes(cases, evidence)
         except Fail as exc:
             result = exc
-        memo.append((copy.deepcopy(cases["pick"]), copy.deepcopy(evidence), result))
+        memo.append((cases["pick"], evidence, result))  # sealed evidence is never changed after it is read
     if isinstance(result, Fail):
         raise Fail(str(result))
     return result

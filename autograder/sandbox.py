@@ -98,6 +98,11 @@ class Cgroup:
             except OSError:
                 continue
 
+    @property
+    def limits_processes(self) -> bool:
+        """Whether a pids cgroup caps this sandbox's processes."""
+        return any(d.parent == PIDS_CGROUP for d in self.dirs)
+
     def enter_command(self) -> str:
         """Shell code that moves the current process into the cgroups."""
         return "; ".join(f"echo $$ > {d / 'cgroup.procs'}" for d in self.dirs)
@@ -157,9 +162,8 @@ def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sa
         "LP_NUM_THREADS": "1",  # one llvmpipe thread: the grader already runs one kernel per core
     }
     kernel = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
-    has_pids_cgroup = cgroup is not None and any(d.parent == PIDS_CGROUP for d in cgroup.dirs)
     # The pids cgroup caps this sandbox; the per-user rlimit is only the fallback without one.
-    nproc = 8 * limits.processes if has_pids_cgroup else limits.processes
+    nproc = 8 * limits.processes if cgroup is not None and cgroup.limits_processes else limits.processes
     rlimits = ["prlimit", f"--as={limits.memory_bytes}", f"--fsize={limits.file_bytes}",
                f"--cpu={limits.cpu_s}", f"--nproc={nproc}", "--"]
     if not sandboxed:

@@ -171,7 +171,8 @@ def bench_render(repeat: int, frames: int) -> dict:
     egl_ok = [e for e in egl if e is not None]
     return {"osmesa_ms_per_frame_640x480": statistics.median(osmesa),
             "egl_ms_per_frame_640x480": statistics.median(egl_ok) if egl_ok else None,
-            "osmesa_spread": spread(osmesa), "egl_spread": spread(egl_ok) if egl_ok else None}
+            "osmesa_ms_per_frame_640x480_spread": spread(osmesa),
+            "egl_ms_per_frame_640x480_spread": spread(egl_ok) if egl_ok else None}
 
 
 # -- grading ---------------------------------------------------------------------------------
@@ -232,7 +233,8 @@ def bench_grading(repeat: int, size: int) -> dict:
     return {"plain_nbgrader_s_per_submission": statistics.median(plain),
             "ours_s_per_submission": statistics.median(ours), "speedup": statistics.median(speedups),
             "identical_scores": bool(identical), "submissions": len(names), "workers": os.cpu_count(),
-            "plain_spread": spread(plain), "ours_spread": spread(ours), "speedup_spread": spread(speedups)}
+            "plain_nbgrader_s_per_submission_spread": spread(plain), "ours_s_per_submission_spread": spread(ours),
+            "speedup_spread": spread(speedups)}
 
 
 # -- sweep -----------------------------------------------------------------------------------
@@ -303,7 +305,7 @@ def bench_notebook(repeat: int) -> dict:
         imports.append(float(proc.stdout.strip()))
     frames = sum("image/png" in o.get("data", {}) for c in nb.cells for o in c.get("outputs", []))
     return {"reference_exec_s": statistics.median(runs), "import_s": statistics.median(imports), "frames": frames,
-            "reference_exec_spread": spread(runs), "import_spread": spread(imports)}
+            "reference_exec_s_spread": spread(runs), "import_s_spread": spread(imports)}
 
 
 # -- main ------------------------------------------------------------------------------------
@@ -319,8 +321,7 @@ def table(results: dict) -> str:
             if isinstance(value, dict) or key.endswith("_spread"):
                 continue
             shown = f"{value:.3g}" if isinstance(value, float) else str(value)
-            spread_of = values.get(key.removesuffix("_s_per_submission").removesuffix("_ms_per_frame_640x480")
-                                   + "_spread") or values.get(key + "_spread")
+            spread_of = values.get(key + "_spread")
             extra = (f"   (min {spread_of['min']:.3g}, max {spread_of['max']:.3g}, n={spread_of['n']})"
                      if isinstance(spread_of, dict) else "")
             lines.append(f"{section + '.' + key:<45} {shown:>10}{extra}")

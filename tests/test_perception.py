@@ -11,10 +11,8 @@ import pytest
 
 from autograder import reference
 from autograder.perception import estimate_box, min_area_rectangle
-from grasplab.render import GraspRenderer, rendering_available
+from grasplab.render import GraspRenderer
 from grasplab.variants import build_variant, sample_variant
-
-pytestmark = pytest.mark.skipif(not rendering_available()[0], reason="needs offscreen rendering (libosmesa6)")
 
 GANTRY_X, GANTRY_Y = 7, 8  # qpos addresses of the gantry slides
 
