@@ -1,18 +1,16 @@
-"""autograder.closure: hand-computed cases, degenerate grasps, and epsilon against the slip force in simulation."""
+"""Force closure: the reference's wrench cones on hand-computed cases and degenerate grasps, and epsilon
+against the push a simulated grasp withstands (autograder.closure)."""
 
 from __future__ import annotations
 
-import contextlib
-import io
-
-import mujoco
 import numpy as np
 import pytest
 from scipy.stats import spearmanr
 
-from autograder import reference
-from autograder.closure import Contact, closure, contact_wrenches, friction_cone, grasp_closure
-from grasplab.variants import SceneVariant, build_variant
+from autograder.closure import grasp_closure, held, slip_force
+from autograder.reference_ext import closure, contact_wrenches, friction_cone
+from grasplab.grasps import Contact
+from grasplab.variants import SceneVariant
 
 A, B, MU, L = 0.03, 0.01, 0.5, 0.05  # half-width across the jaw, contact offset along y, friction, length
 
@@ -69,42 +67,10 @@ def test_empty_and_bad_input_say_what_is_wrong():
         contact_wrenches(_box_grasp(MU), np.zeros(3), length=0)
 
 
-def _lifted(mu: float, half_size, grip: float = 10.0):
-    model = build_variant(SceneVariant((0.5, 0.0), half_size, 0.1, mu))
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    body = model.body("target_object").id
-    pre, grasp, _ = reference.generate_top_grasp(data.xpos[body].copy(), np.array(half_size))
-    controller = reference.GripperController(model, data)
-    with contextlib.redirect_stdout(io.StringIO()):
-        controller.open_gripper(0.1)
-        controller.move_to_pose(pre, n_steps=500)
-        controller.move_to_pose(grasp, n_steps=300)
-        controller.close_gripper(force=grip)
-        lift = grasp.copy()
-        lift[2] += 0.1
-        controller.move_to_pose(lift, n_steps=500)
-    return model, data, body
-
-
-def _slip_force(model, data, body, step_n: float = 0.25, slip_m: float = 0.003) -> float:
-    """The downward push (N) on the held object at which it slides 3 mm in the jaw."""
-    gripper = model.body("gripper_base").id
-    start = data.xpos[body] - data.xpos[gripper]
-    force = 0.0
-    while force < 100:
-        force += step_n
-        data.xfrc_applied[body, 2] = -force
-        mujoco.mj_step(model, data, nstep=25)
-        if np.linalg.norm(data.xpos[body] - data.xpos[gripper] - start) > slip_m:
-            break
-    return force
-
-
 def test_simulated_grasp_is_force_closure():
     """Is the reference's grasp of the default box force closure from MuJoCo's own contacts?"""
-    model, data, body = _lifted(0.9, (0.02, 0.025, 0.03), grip=30.0)
-    result = grasp_closure(model, data, body)
+    model, data = held(SceneVariant((0.5, 0.0), (0.02, 0.025, 0.03), 0.1, 0.9), grip=30.0)
+    result = grasp_closure(model, data, model.body("target_object").id)
     assert result.force_closure and result.epsilon > 0
 
 
@@ -115,8 +81,8 @@ def test_epsilon_ranks_grasps_like_the_force_they_withstand():
     for _ in range(20):
         mu = float(rng.uniform(0.3, 0.75))
         half = (float(rng.uniform(0.015, 0.035)), float(rng.uniform(0.015, 0.04)), float(rng.uniform(0.02, 0.05)))
-        model, data, body = _lifted(mu, half)
-        eps.append(grasp_closure(model, data, body).epsilon)
-        slip.append(_slip_force(model, data, body))
+        model, data = held(SceneVariant((0.5, 0.0), half, 0.1, mu))
+        eps.append(grasp_closure(model, data, model.body("target_object").id).epsilon)
+        slip.append(slip_force(model, data))
     rho = spearmanr(eps, slip).statistic
     assert rho >= 0.7, (rho, eps, slip)

@@ -1,4 +1,5 @@
-"""autograder.perception: a box's pose and size from the top camera's depth and segmentation images."""
+"""Perception: the reference estimates a box's pose and size from the top camera's depth and segmentation
+images (autograder.perception renders them and measures the errors)."""
 
 from __future__ import annotations
 
@@ -10,32 +11,14 @@ import numpy as np
 import pytest
 
 from autograder import reference
-from autograder.perception import estimate_box, min_area_rectangle
-from grasplab.render import GraspRenderer
-from grasplab.variants import build_variant, sample_variant
-
-GANTRY_X, GANTRY_Y = 7, 8  # qpos addresses of the gantry slides
+from autograder.perception import observe, pose_errors
+from autograder.reference_ext import estimate_object_pose, min_area_rectangle
+from grasplab.variants import sample_variant
 
 
-def _seen(variant):
-    """Model, data and the top camera's depth and segmentation, with the gripper parked out of view."""
-    model = build_variant(variant)
-    data = mujoco.MjData(model)
-    data.qpos[[GANTRY_X, GANTRY_Y]] = (-0.35, 0.35)
-    mujoco.mj_forward(model, data)
-    with GraspRenderer(model, width=1280, height=960, camera="top") as renderer:
-        return model, data, renderer.depth(data), renderer.segmentation(data)
-
-
-def _errors(variant, estimate):
-    """(position m, yaw rad, size m) errors, with the box's axes matched (it looks the same turned by 90 deg)."""
-    best = None
-    for turn, order in ((0.0, [0, 1, 2]), (np.pi / 2, [1, 0, 2])):
-        yaw = abs((estimate.yaw + turn - variant.yaw + np.pi / 2) % np.pi - np.pi / 2)
-        size = float(np.abs(estimate.half_size[order] - np.array(variant.half_size)).max())
-        if best is None or size < best[1]:
-            best = (yaw, size)
-    return float(np.linalg.norm(estimate.position - variant.position)), best[0], best[1]
+def _estimate(view):
+    return estimate_object_pose(view.model, view.data, view.depth, view.segmentation, "top",
+                                view.model.geom("target_object_geom").id)
 
 
 def test_rectangle_of_a_known_square():
@@ -55,9 +38,7 @@ def test_randomized_boxes_within_5_mm_5_deg_3_mm():
     worst = np.zeros(3)
     for _ in range(20):
         variant = sample_variant(rng, yaw_range=(-np.pi / 2, np.pi / 2))
-        model, data, depth, seg = _seen(variant)
-        estimate = estimate_box(model, data, depth, seg, "top", model.geom("target_object_geom").id)
-        worst = np.maximum(worst, _errors(variant, estimate))
+        worst = np.maximum(worst, pose_errors(variant, *_estimate(observe(variant))))
     assert worst[0] <= 0.005 and np.degrees(worst[1]) <= 5.0 and worst[2] <= 0.003, worst
 
 
@@ -67,9 +48,10 @@ def test_the_estimate_feeds_the_main_labs_planner_and_picks():
     lifted = 0
     for _ in range(5):
         variant = sample_variant(rng)  # the main lab's planner grasps along x: boxes without yaw
-        model, data, depth, seg = _seen(variant)
-        estimate = estimate_box(model, data, depth, seg, "top", model.geom("target_object_geom").id)
-        pre, grasp, _ = reference.generate_top_grasp(estimate.position, estimate.half_size)
+        view = observe(variant)
+        model, data = view.model, view.data
+        position, _, half_size = _estimate(view)
+        pre, grasp, _ = reference.generate_top_grasp(position, half_size)
         mujoco.mj_resetData(model, data)
         mujoco.mj_forward(model, data)
         with contextlib.redirect_stdout(io.StringIO()):
@@ -80,6 +62,6 @@ def test_the_estimate_feeds_the_main_labs_planner_and_picks():
 def test_an_unseen_box_says_what_to_do():
     """If the gripper hides the box, is the error telling the student to move it or change camera?"""
     variant = sample_variant(np.random.default_rng(1))
-    model, data, depth, seg = _seen(variant)
+    view = observe(variant)
     with pytest.raises(ValueError, match="move the gripper out of its view"):
-        estimate_box(model, data, depth, np.full_like(seg, -1), "top", model.geom("target_object_geom").id)
+        _estimate(view._replace(segmentation=np.full_like(view.segmentation, -1)))
