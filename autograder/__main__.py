@@ -6,6 +6,8 @@
     python -m autograder demo [--out DIR] [--plain]
                                               grade the bundled demo class (sandboxed, or plain nbgrader)
     python -m autograder build-demo           rewrite the demo submissions from the reference
+    python -m autograder suggest-quality lab07_01 [--course DIR]
+                                              suggest Code Quality in the gradebook after nbgrader autograde
 """
 
 from __future__ import annotations
@@ -53,6 +55,7 @@ def demo(out: Path, *, plain: bool = False) -> int:
         course.submit(root, nb.stem, nb)
     print(f"autograding {len(notebooks)} demo submissions with nbgrader ...", flush=True)
     course.autograde(root)
+    suggest_quality(root)
     scores = course.scores(root)
     print()
     print(report.table(scores.values()))
@@ -61,6 +64,16 @@ def demo(out: Path, *, plain: bool = False) -> int:
     print("feedback:")
     for student in scores:
         print(f"  {course.feedback_path(root, student)}")
+    return 0
+
+
+def suggest_quality(root: Path) -> int:
+    """Offer a Code Quality score to every submission in the gradebook of ``root``; print them."""
+    from autograder import gradebook  # nbgrader: imported only where it is used
+
+    for student, grade in gradebook.suggest_quality(root).items():
+        kept = f" (kept the instructor's {grade.points:g})" if grade.kept else ""
+        print(f"{student}: Code Quality suggested {grade.suggested:g} / 10{kept}")
     return 0
 
 
@@ -112,7 +125,13 @@ def main(argv: list[str] | None = None) -> int:
                          help="wall-clock seconds for one whole notebook (default: %(default)g)")
     p_grade.add_argument("--cell-timeout", type=float, default=Limits.cell_timeout_s, metavar="S",
                          help="wall-clock seconds for one cell (default: %(default)g)")
+    p_quality = sub.add_parser("suggest-quality", help="suggest Code Quality scores in the gradebook (after autograde)")
+    p_quality.add_argument("assignment", choices=["lab07_01"])
+    p_quality.add_argument("--course", type=Path, default=Path(os.environ.get("GRASPLAB_COURSE_ROOT", mutants.REPO)),
+                           help="the nbgrader course whose gradebook is updated (default: this repository)")
     args = parser.parse_args(argv)
+    if args.command == "suggest-quality":
+        return suggest_quality(args.course.resolve())
     if args.command == "demo":
         return demo(args.out.resolve(), plain=args.plain)
     if args.command == "grade":

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import nbformat
 
-from autograder import feedback
+from autograder import feedback, quality
 from autograder.intake import Entry, discover
 from autograder.mutants import CRITERIA
 from autograder.sandbox import Limits, SandboxUnavailable, require_bwrap
@@ -47,27 +47,40 @@ def _fmt(value: float) -> str:
     return f"{value:g}"
 
 
+def _quality(result: dict) -> float | None:
+    """The Code Quality points that stood in the gradebook when ``result`` was stored (None: none)."""
+    return result.get("quality", {}).get("points")
+
+
 def write_grades(results: list[dict], path: Path) -> Path:
-    """grades.csv: one row per student, sorted by id; quality stays empty until graded by hand."""
+    """grades.csv: one row per student, sorted by id; quality is the gradebook's Code Quality, total includes it."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
     for r in sorted(results, key=lambda r: r["student_id"]):
-        writer.writerow([r["student_id"], *(_fmt(r["criteria"][c]) for c in CRITERIA), "",
-                         _fmt(r["autograded"]), r["status"], r["message"]])
+        q = _quality(r)
+        writer.writerow([r["student_id"], *(_fmt(r["criteria"][c]) for c in CRITERIA), "" if q is None else _fmt(q),
+                         _fmt(r["autograded"] + (q or 0.0)), r["status"], r["message"]])
     _write_atomic(path, buffer.getvalue())
     return path
 
 
 def summary_table(results: list[dict]) -> str:
-    """Per-criterion table of the class, with each criterion's mean."""
-    header = ["student_id", *CRITERIA, "total", "status"]
-    rows = [[r["student_id"], *(_fmt(r["criteria"][c]) for c in CRITERIA), _fmt(r["autograded"]), r["status"]]
-            for r in sorted(results, key=lambda r: r["student_id"])]
+    """Per-criterion table of the class, with each criterion's mean.
+
+    ``auto`` is the autograded sum (of 90), ``quality`` the Code Quality in the gradebook (the
+    suggestion unless an instructor changed it) and ``total`` their sum.
+    """
+    header = ["student_id", *CRITERIA, "auto", "quality", "total", "status"]
+    rows = [[r["student_id"], *(_fmt(r["criteria"][c]) for c in CRITERIA), _fmt(r["autograded"]),
+             "" if _quality(r) is None else _fmt(_quality(r)), _fmt(r["autograded"] + (_quality(r) or 0.0)),
+             r["status"]] for r in sorted(results, key=lambda r: r["student_id"])]
     if results:
-        rows.append(["(mean)", *(f"{sum(r['criteria'][c] for r in results) / len(results):.1f}" for c in CRITERIA),
-                     f"{sum(r['autograded'] for r in results) / len(results):.1f}", ""])
-    rows.insert(0, ["(max)", *(str(p) for p in CRITERIA.values()), "90", ""])
+        means = [sum(r["criteria"][c] for r in results) / len(results) for c in CRITERIA]
+        auto = sum(r["autograded"] for r in results) / len(results)
+        qual = sum(_quality(r) or 0.0 for r in results) / len(results)
+        rows.append(["(mean)", *(f"{m:.1f}" for m in means), f"{auto:.1f}", f"{qual:.1f}", f"{auto + qual:.1f}", ""])
+    rows.insert(0, ["(max)", *(str(p) for p in CRITERIA.values()), "90", "10", "100", ""])
     widths = [max(len(str(row[i])) for row in [header, *rows]) for i in range(len(header))]
     return "\n".join("  ".join(str(v).ljust(w) if i in (0, len(header) - 1) else str(v).rjust(w)
                                for i, (v, w) in enumerate(zip(row, widths, strict=True))) for row in [header, *rows])
@@ -87,6 +100,9 @@ def _finish(out: Path, root: Path, payload: dict, handed_in: nbformat.NotebookNo
     nb = nbformat.reads(payload["notebook"], as_version=4) if payload["notebook"] else None
     points = {gid: v["points"] for gid, v in result["verdicts"].items()}
     gradebook.record(root, result["student_id"], points, nb)
+    standing = gradebook.record_quality(root, result["student_id"], quality.suggest(handed_in))
+    result["quality"] = {"points": standing.points, "suggested": standing.suggested, "comment": standing.comment,
+                         "kept": standing.kept}
     feedback.write(result, handed_in, out / "feedback" / f"{result['student_id']}.html")
     _write_atomic(out / "results" / f"{result['student_id']}.json", json.dumps(result, indent=1, sort_keys=True))
     return result

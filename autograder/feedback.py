@@ -1,8 +1,10 @@
-"""Feedback pages: what passed and failed, with the measured values, and the student's own frames.
+"""Feedback pages: what passed and failed, with the measured values, and the student's own figures.
 
-The page is built from verdicts and the images in the notebook the student handed in (graded
-runs draw nothing; frames are the student's own, from their last run). Only real PNG images are
-taken. The page contains no test code, hidden or not.
+The page is built from the verdicts, the Code Quality grade and the images in the notebook the
+student handed in (graded runs draw nothing; the grasp frames and the grip-force plot are the
+student's own, from their last run). Each failed check shows its judge's message, which says
+what was measured against what is allowed. Only real PNG images are taken. The page contains
+no test code, hidden or not.
 """
 
 from __future__ import annotations
@@ -30,58 +32,104 @@ QUESTIONS = {
 
 BASE64 = re.compile(r"[A-Za-z0-9+/]+={0,2}")
 PNG_MAGIC = "iVBORw0KGgo"  # base64 of the PNG signature
+FRAME_CELLS = ("pose_render", "pick_filmstrip", "side_filmstrip")  # the student's own grasp, drawn
+FORCE_CELLS = ("pick_forceplot",)  # grip force against time during close and lift
+FIGURE_LIMITS = {"frames": 6, "force": 2, "other": 4}
 
 
-def _images(nb: nbformat.NotebookNode | None, limit: int = 6) -> list[str]:
-    """Up to ``limit`` PNG frames from the notebook's outputs, base64; anything that is not a PNG is left out."""
-    if nb is None:
-        return []
+def _cell_pngs(cell) -> list[str]:
+    """The PNG outputs of one cell, base64; anything that is not a PNG is left out."""
     found = []
-    for cell in nb.cells:
-        for output in cell.get("outputs", []):
-            data = output.get("data", {}) if isinstance(output, dict) else {}
-            png = str(data.get("image/png", "")).replace("\n", "")
-            if png.startswith(PNG_MAGIC) and BASE64.fullmatch(png):
-                found.append(png)
-    return found[:limit]
+    for output in cell.get("outputs", []):
+        data = output.get("data", {}) if isinstance(output, dict) else {}
+        png = str(data.get("image/png", "")).replace("\n", "")
+        if png.startswith(PNG_MAGIC) and BASE64.fullmatch(png):
+            found.append(png)
+    return found
+
+
+def figures(nb: nbformat.NotebookNode | None) -> dict[str, list[str]]:
+    """The notebook's PNG figures, base64, sorted into ``frames``, ``force`` and ``other``.
+
+    Frames come from the cells that draw the student's grasp (``FRAME_CELLS``), the force plot
+    from ``FORCE_CELLS``, and every other PNG output is ``other``; each kind is capped at
+    ``FIGURE_LIMITS``.
+    """
+    found: dict[str, list[str]] = {kind: [] for kind in FIGURE_LIMITS}
+    for cell in nb.cells if nb is not None else []:
+        meta = cell.get("metadata", {}).get("nbgrader", {})
+        gid = meta.get("grade_id") if isinstance(meta, dict) else None
+        kind = "frames" if gid in FRAME_CELLS else "force" if gid in FORCE_CELLS else "other"
+        found[kind] += _cell_pngs(cell)
+    return {kind: pngs[:FIGURE_LIMITS[kind]] for kind, pngs in found.items()}
+
+
+def _img(png: str, alt: str) -> str:
+    return f"<img alt='{alt}' src='data:image/png;base64,{png}'>"
+
+
+def _criterion(criterion: str, maximum: float, result: dict) -> list[str]:
+    """The heading and one line per check of ``criterion``; each failed check says what was measured."""
+    esc = html.escape
+    rows = [f"<h2>{esc(TITLES[criterion])}: {result['criteria'][criterion]:g} / {maximum:g}</h2><ul>"]
+    cells = [(gid, v) for gid, v in result["verdicts"].items() if gid.startswith(criterion + "_")]
+    for gid, verdict in cells:
+        mark = "passed" if verdict["passed"] else "failed"
+        why = verdict.get("message") or "this check failed without recording why"
+        detail = "" if verdict["passed"] else f"<br><span class='why'>{esc(why)}</span>"
+        rows.append(f"<li class='{mark}'><b>{esc(QUESTIONS.get(gid, gid))}</b> "
+                    f"({verdict['points']:g} of {verdict['max_points']:g} points): {mark}{detail}</li>")
+    if not cells:
+        rows.append("<li>no tests</li>")
+    rows.append("</ul>")
+    return rows
+
+
+def _quality(result: dict) -> str:
+    """The Code Quality section: the score in the gradebook and its comment."""
+    grade = result.get("quality")
+    if not grade:
+        return "<h2>Code Quality: graded by your instructor</h2>"
+    note = ("your instructor's grade" if grade.get("kept")
+            else "a suggestion measured on your answer cells; your instructor reviews it and may change it")
+    return (f"<h2>Code Quality: {grade['points']:g} / 10</h2><p>{html.escape(note)}.</p>"
+            f"<pre class='quality'>{html.escape(grade.get('comment') or '')}</pre>")
 
 
 def page(result: dict, notebook: nbformat.NotebookNode | None) -> str:
     """The feedback HTML of one graded student (``result`` as the batch grader stores it)."""
     esc = html.escape
-    rows = []
-    for criterion, maximum in CRITERIA.items():
-        cells = [v for gid, v in result["verdicts"].items() if gid.startswith(criterion + "_")]
-        rows.append(f"<h2>{esc(TITLES[criterion])}: {result['criteria'][criterion]:g} / {maximum}</h2><ul>")
-        for gid, verdict in result["verdicts"].items():
-            if not gid.startswith(criterion + "_"):
-                continue
-            mark = "passed" if verdict["passed"] else "failed"
-            detail = "" if verdict["passed"] else f"<br><span class='why'>{esc(verdict['message'])}</span>"
-            rows.append(f"<li class='{mark}'><b>{esc(QUESTIONS.get(gid, gid))}</b> "
-                        f"({verdict['points']:g} of {verdict['max_points']:g} points): {mark}{detail}</li>")
-        if not cells:
-            rows.append("<li>no tests</li>")
-        rows.append("</ul>")
+    rows = [row for criterion, maximum in CRITERIA.items() for row in _criterion(criterion, maximum, result)]
     notes = "".join(f"<li>{esc(n)}</li>" for n in result.get("notes", []))
-    frames = "".join(f"<img alt='your frame' src='data:image/png;base64,{png}'>" for png in _images(notebook))
+    figs = figures(notebook)
+    frames = "".join(_img(png, "your grasp frames") for png in figs["frames"])
+    force = "".join(_img(png, "your grip force against time") for png in figs["force"])
+    other = "".join(_img(png, "a figure from your notebook") for png in figs["other"])
     status = "" if result["status"] == "ok" else f"<p class='status'>{esc(result['message'])}</p>"
+    quality_line = (f" Code Quality: <b>{result['quality']['points']:g} / 10</b> (see below)." if result.get("quality")
+                    else " Code Quality (10 points) is graded by your instructor.")
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>Lab 07-01 feedback: {esc(result['student_id'])}</title>
 <style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}} .passed{{color:#185c18}}
 .failed{{color:#8a1c1c}} .why{{color:#333}} img{{max-width:100%;margin:.5em 0}} .status{{background:#fde;padding:.5em}}
+pre.quality{{white-space:pre-wrap;background:#f4f4f4;padding:.5em}}
 </style></head><body>
 <h1>Lab 07-01 feedback for {esc(result['student_id'])}</h1>
-<p>Autograded: <b>{result['autograded']:g} / 90</b>. Code Quality (10 points) is graded by your instructor.</p>
+<p>Autograded: <b>{result['autograded']:g} / 90</b>.{quality_line}</p>
 {status}{f'<h2>Notes</h2><ul>{notes}</ul>' if notes else ''}
 {''.join(rows)}
-<h2>Your frames</h2><p>From the notebook you handed in.</p>
+{_quality(result)}
+<h2>Your grasp frames</h2><p>From the notebook you handed in.</p>
 {frames or '<p>Your notebook was handed in without rendered frames; run all cells before you hand it in.</p>'}
+<h2>Your grip force</h2>
+{force or '<p>Your notebook was handed in without a grip-force plot; run all cells before you hand it in.</p>'}
+{f'<h2>Other figures from your notebook</h2>{other}' if other else ''}
 </body></html>
 """
 
 
 def write(result: dict, notebook: nbformat.NotebookNode | None, path: Path) -> Path:
+    """Write the feedback page of ``result`` to ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(page(result, notebook), encoding="utf-8")
     return path

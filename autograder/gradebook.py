@@ -7,17 +7,36 @@ can neither lose nor duplicate an update.
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import nbformat
 from nbgrader.api import Gradebook, MissingEntry
 from sqlalchemy.exc import SAWarning
 
-from autograder import course
+from autograder import course, quality
 from autograder.mutants import NOTEBOOK
 
 ASSIGNMENT = "lab07_01"
 NOTEBOOK_ID = NOTEBOOK.removesuffix(".ipynb")
+QUALITY_CELL = "quality_code"
+
+
+@dataclass(frozen=True)
+class QualityGrade:
+    """The Code Quality grade that stands in the gradebook after a suggestion was offered.
+
+    Attributes:
+        points: the manual score of ``quality_code`` now in the gradebook, 0 to 10.
+        comment: its manual comment.
+        suggested: what the autograder suggested this time.
+        kept: True when an instructor's own score was there and was left as it was.
+    """
+
+    points: float
+    comment: str
+    suggested: float
+    kept: bool
 
 
 def db_url(root: Path) -> str:
@@ -39,7 +58,8 @@ def ensure_assignment(root: Path) -> None:
 def record(root: Path, student: str, points: dict[str, float], notebook: nbformat.NotebookNode | None) -> None:
     """Set ``student``'s autograded points (grade_id -> points) and store their graded notebook.
 
-    Code Quality is left for manual grading. Regrading overwrites; it never adds a second row.
+    Code Quality is set apart, by :func:`record_quality`. Regrading overwrites; it never adds a
+    second row.
     """
     if notebook is not None:
         path = root / "autograded" / student / ASSIGNMENT / NOTEBOOK
@@ -57,3 +77,52 @@ def record(root: Path, student: str, points: dict[str, float], notebook: nbforma
             grade.auto_score = float(value)
             grade.needs_manual_grade = False
         gb.db.commit()
+
+
+def _hand_graded(manual_score: float | None, manual_comment: str | None) -> bool:
+    """Whether the Code Quality grade was set or changed by a person, not by the last suggestion."""
+    if manual_score is None:
+        return False
+    last = quality.suggested_points(manual_comment)
+    return last is None or last != manual_score
+
+
+def record_quality(root: Path, student: str, suggestion: quality.Suggestion) -> QualityGrade:
+    """Offer ``suggestion`` as ``student``'s manual Code Quality score and comment in formgrader.
+
+    The score and comment are written unless an instructor already graded the cell by hand:
+    a manual score with no suggestion comment, or one that differs from the score its
+    suggestion comment names, is kept together with its comment. The cell stays flagged as
+    needing a manual grade, so formgrader lists it for review until an instructor saves it.
+    The student must already have a submission (see :func:`record`).
+    """
+    with warnings.catch_warnings(), Gradebook(db_url(root)) as gb:
+        warnings.simplefilter("ignore", SAWarning)
+        grade = gb.find_grade(QUALITY_CELL, NOTEBOOK_ID, ASSIGNMENT, student)
+        comment = gb.find_comment(QUALITY_CELL, NOTEBOOK_ID, ASSIGNMENT, student)
+        if _hand_graded(grade.manual_score, comment.manual_comment):
+            return QualityGrade(float(grade.manual_score), comment.manual_comment or "", suggestion.points, True)
+        grade.manual_score = suggestion.points
+        comment.manual_comment = suggestion.comment
+        gb.db.commit()
+        return QualityGrade(suggestion.points, suggestion.comment, suggestion.points, False)
+
+
+def suggest_quality(root: Path) -> dict[str, QualityGrade]:
+    """Suggest Code Quality for every submission of the course in ``root`` (after ``nbgrader autograde``).
+
+    Each student's notebook is read from ``submitted/`` (or, failing that, ``autograded/``);
+    a student with neither gets the suggestion for an empty submission, 0.
+    """
+    with Gradebook(db_url(root)) as gb:
+        students = sorted(s.student.id for s in gb.assignment_submissions(ASSIGNMENT))
+    out = {}
+    for student in students:
+        candidates = [root / folder / student / ASSIGNMENT / NOTEBOOK for folder in ("submitted", "autograded")]
+        path = next((p for p in candidates if p.is_file()), None)
+        try:
+            nb = nbformat.read(path, as_version=4) if path else None
+        except (OSError, ValueError):  # unreadable: graded as an empty submission
+            nb = None
+        out[student] = record_quality(root, student, quality.suggest(nb))
+    return out

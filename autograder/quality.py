@@ -130,6 +130,7 @@ class Signals:
         duplicates: repeated blocks of code.
         unparsed: (grade_id, error) of each answer cell that is not valid Python.
         asked: qualified names of the functions the release leaves as stubs.
+        ruff_error: why ruff could not check the cells (empty when it did).
     """
 
     functions: tuple[Function, ...]
@@ -137,6 +138,7 @@ class Signals:
     duplicates: tuple[Duplicate, ...]
     unparsed: tuple[tuple[str, str], ...]
     asked: tuple[str, ...]
+    ruff_error: str = ""
 
     @property
     def answered(self) -> tuple[str, ...]:
@@ -313,7 +315,10 @@ def ruff_findings(answers: tuple[Answer, ...]) -> tuple[Finding, ...]:
         command = [sys.executable, "-m", "ruff", "check", "--isolated", "--no-cache", "--ignore-noqa",
                    "--output-format", "json", "--select", ",".join(RUFF_SELECT), "--ignore", ",".join(RUFF_IGNORE),
                    "--line-length", str(LINE_LENGTH), "--target-version", "py310", str(path)]
-        proc = subprocess.run(command, cwd=tmp, capture_output=True, text=True, timeout=RUFF_TIMEOUT_S)
+        try:
+            proc = subprocess.run(command, cwd=tmp, capture_output=True, text=True, timeout=RUFF_TIMEOUT_S)
+        except subprocess.TimeoutExpired as exc:
+            raise RuffFailed(f"ruff took longer than {RUFF_TIMEOUT_S:g} s") from exc
     if proc.returncode not in (0, 1):
         raise RuffFailed(f"ruff exited {proc.returncode}: {proc.stderr.strip()[-2000:]} "
                          "(install it with: python -m pip install ruff)")
@@ -414,7 +419,11 @@ def measure(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNode | 
             continue
         parsed.append((answer, tree))
         functions += _functions_in(answer, tree)
-    return Signals(tuple(functions), ruff_findings(answers), duplicates(parsed), tuple(unparsed), _asked(template))
+    try:
+        findings, ruff_error = ruff_findings(answers), ""
+    except RuffFailed as exc:  # the instructor is told in the comment; grading goes on
+        findings, ruff_error = (), str(exc)
+    return Signals(tuple(functions), findings, duplicates(parsed), tuple(unparsed), _asked(template), ruff_error)
 
 
 def _capped(part: str, deductions: list[Deduction]) -> float:
@@ -472,6 +481,8 @@ def score(signals: Signals) -> Suggestion:
     lines = [f"Suggested Code Quality: {points:g} / 10 (measured by the autograder on your answer cells; "
              "your instructor reviews it and may change it)."]
     lines += [_part_line(part, parts[part], [d for d in found if d.part == part]) for part in PARTS]
+    if signals.ruff_error:
+        lines.append(f"ruff could not check these cells ({signals.ruff_error}), so Clean counts no ruff findings.")
     if asked:
         missing = [name for name in signals.asked if name not in signals.answered]
         line = f"Answered {answered} of {asked} functions"
