@@ -12,6 +12,7 @@ JupyterLab.
 from __future__ import annotations
 
 import re
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -140,15 +141,19 @@ def validate(notebook: Path, *, timeout: float = 600, kernel_name: str | None = 
     options = {} if kernel_name is None else {"kernel_name": kernel_name}
     client = NotebookClient(nb, timeout=timeout, allow_errors=True,
                             resources={"metadata": {"path": str(notebook.parent)}}, **options)
-    try:
-        client.execute()
-    except (CellTimeoutError, DeadKernelError) as exc:
-        failures, noisy = failures_of(nb)
-        stopped = CellFailure(len(nb.cells), "the run", type(exc).__name__, _short(str(exc).splitlines()[0]))
-        return Validation(notebook, _count_code(nb), (*failures, stopped), noisy)
-    except Exception as exc:  # noqa: BLE001 - no kernel: say which one, and how to get it
-        raise ValidateError(f"could not run {notebook.name} in a kernel ({type(exc).__name__}: {exc}); "
-                            "is ipykernel installed ('python -m pip install ipykernel')?") from exc
+    with tempfile.TemporaryFile(mode="w+") as kernel_log:  # the kernel's own chatter, shown only if it dies
+        try:
+            client.execute(stderr=kernel_log)
+        except (CellTimeoutError, DeadKernelError) as exc:
+            kernel_log.seek(0)
+            said = " ".join(kernel_log.read().split()[-40:])
+            failures, noisy = failures_of(nb)
+            reason = _short(str(exc).splitlines()[0] + (f" (the kernel said: {said})" if said else ""))
+            stopped = CellFailure(len(nb.cells), "the run", type(exc).__name__, reason)
+            return Validation(notebook, _count_code(nb), (*failures, stopped), noisy)
+        except Exception as exc:  # noqa: BLE001 - no kernel: say which one, and how to get it
+            raise ValidateError(f"could not run {notebook.name} in a kernel ({type(exc).__name__}: {exc}); "
+                                "is ipykernel installed ('python -m pip install ipykernel')?") from exc
     failures, noisy = failures_of(nb)
     return Validation(notebook, _count_code(nb), failures, noisy)
 
