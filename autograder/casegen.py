@@ -26,7 +26,7 @@ QUAT_FROM_PLUS_Y = [2 ** -0.5, 2 ** -0.5, 0.0, 0.0]  # facing -Y
 OUT_OF_REACH = [1.6, 0.0, 0.7, 0.0, 1.0, 0.0, 0.0]  # x beyond the gantry's 0.85 m
 
 
-def _variant_dict(variant: SceneVariant) -> dict:
+def variant_dict(variant: SceneVariant) -> dict:
     return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(variant).items()}
 
 
@@ -70,14 +70,14 @@ def _reach_case(rng) -> dict:
                         *quat])
     targets.append([float(rng.uniform(0.4, 0.6)), float(rng.uniform(0.1, 0.2)), float(rng.uniform(0.6, 0.8)),
                     *QUAT_FROM_PLUS_Y])
-    return {"variant": _variant_dict(_aside(sample_variant(rng))), "targets": targets, "far": OUT_OF_REACH,
+    return {"variant": variant_dict(_aside(sample_variant(rng))), "targets": targets, "far": OUT_OF_REACH,
             "n_steps": 800}
 
 
 def _width_case(rng) -> dict:
     commands = [["set_gripper_width", float(w)] for w in rng.uniform(0.02, 0.11, size=3)]
     commands.insert(1, ["open_gripper", float(rng.uniform(0.06, 0.1))])
-    return {"variant": _variant_dict(_aside(sample_variant(rng))), "commands": commands}
+    return {"variant": variant_dict(_aside(sample_variant(rng))), "commands": commands}
 
 
 def _force_cases(rng) -> list[dict]:
@@ -86,7 +86,7 @@ def _force_cases(rng) -> list[dict]:
         force = float(rng.uniform(low, high))
         variant = sample_variant(rng)
         model, data = _around_box(variant)
-        cases.append({"variant": _variant_dict(variant), "state": get_state(model, data), "force": force})
+        cases.append({"variant": variant_dict(variant), "state": get_state(model, data), "force": force})
     return cases
 
 
@@ -95,7 +95,7 @@ def _pick_cases(rng) -> list[dict]:
     for _ in range(2):
         variant = sample_variant(rng)
         pre, grasp, _ = reference.generate_top_grasp(variant.position, np.array(variant.half_size))
-        cases.append({"variant": _variant_dict(variant), "pre": pre.tolist(), "grasp": grasp.tolist()})
+        cases.append({"variant": variant_dict(variant), "pre": pre.tolist(), "grasp": grasp.tolist()})
     return cases
 
 
@@ -120,7 +120,7 @@ def _metric_cases(rng) -> list[dict]:
     data = mujoco.MjData(model)
     mujoco.mj_step(model, data, nstep=50)
     states.append(("resting on the table", variant, model, data))
-    return [{"name": name, "variant": _variant_dict(v), "state": get_state(m, d)} for name, v, m, d in states]
+    return [{"name": name, "variant": variant_dict(v), "state": get_state(m, d)} for name, v, m, d in states]
 
 
 @lru_cache(maxsize=8)

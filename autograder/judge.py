@@ -96,6 +96,7 @@ class Replay:
         extras: the other fields of each checkpoint.
         object_z: (n_steps,) object height after each step, m.
         finger_table_steps: steps in which a finger pad touched the table.
+        grip_peak: N, the largest force either finger's actuator made in any step.
     """
 
     model: mujoco.MjModel
@@ -104,6 +105,7 @@ class Replay:
     extras: list
     object_z: np.ndarray
     finger_table_steps: int
+    grip_peak: float = 0.0
 
 
 def _physical(model, state) -> tuple[np.ndarray, np.ndarray, float]:
@@ -128,7 +130,8 @@ def replay(case: dict, trace) -> Replay:
     ids = scene_ids(model)
     pad_a, pad_b = ids.finger_pad_geoms
     table_geom, object_body = ids.table_geom, ids.object_body
-    snapshots, calls, extras, object_z, touching = [], [], [], [], 0
+    snapshots, calls, extras, object_z, touching, grip = [], [], [], [], 0, []
+    fingers = [i for i in range(model.nu) if "finger" in model.actuator(i).name.lower()]
     step = 0
     for cp in trace["checkpoints"]:
         target = int(cp["steps"])
@@ -139,6 +142,7 @@ def replay(case: dict, trace) -> Replay:
             mujoco.mj_step(model, data)
             step += 1
             object_z.append(data.xpos[object_body, 2])
+            grip.append(data.actuator_force[fingers])
             if data.ncon:
                 geoms = data.contact.geom
                 table = geoms == table_geom
@@ -159,7 +163,8 @@ def replay(case: dict, trace) -> Replay:
         snapshots.append(snap)
         calls.append(cp.get("call"))
         extras.append({k: v for k, v in cp.items() if k not in {"steps", "state", "call"}})
-    return Replay(model, snapshots, calls, extras, np.array(object_z, dtype=float), touching)
+    grip_peak = float(np.abs(np.array(grip)).max()) if grip else 0.0
+    return Replay(model, snapshots, calls, extras, np.array(object_z, dtype=float), touching, grip_peak)
 
 
 def pad_normal_forces(model, data) -> np.ndarray:

@@ -9,7 +9,7 @@ import nbformat
 import numpy as np
 
 from autograder import harness, judge, reference
-from autograder.casegen import _variant_dict
+from autograder.casegen import variant_dict
 from autograder.mutants import SOURCE
 from grasplab.variants import sample_variant
 
@@ -44,7 +44,7 @@ def test_reference_pick_is_robust():
     for seed in range(N_SCENES):
         variant = sample_variant(np.random.default_rng(seed))
         pre, grasp, _ = reference.generate_top_grasp(variant.position, np.array(variant.half_size))
-        cases = {"pick": [{"variant": _variant_dict(variant), "pre": pre.tolist(), "grasp": grasp.tolist()}]}
+        cases = {"pick": [{"variant": variant_dict(variant), "pre": pre.tolist(), "grasp": grasp.tolist()}]}
         evidence = harness.record_pick(reference.execute_pick, reference.GripperController, cases)
         grade_ids = ("pick_lift", "pick_hold", "pick_contacts", "pick_table")
         verdicts = [judge.judge(gid, cases, evidence) for gid in grade_ids]
