@@ -35,6 +35,7 @@ PNG_MAGIC = "iVBORw0KGgo"  # base64 of the PNG signature
 FRAME_CELLS = ("pose_render", "pick_filmstrip", "side_filmstrip")  # the student's own grasp, drawn
 FORCE_CELLS = ("pick_forceplot",)  # grip force against time during close and lift
 FIGURE_LIMITS = {"frames": 6, "force": 2, "other": 4}
+STUB_HINT = "This function is still the release's stub: replace raise NotImplementedError() with your code."
 
 
 def _cell_pngs(cell) -> list[str]:
@@ -76,7 +77,8 @@ def _criterion(criterion: str, maximum: float, result: dict) -> list[str]:
     for gid, verdict in cells:
         mark = "passed" if verdict["passed"] else "failed"
         why = verdict.get("message") or "this check failed without recording why"
-        detail = "" if verdict["passed"] else f"<br><span class='why'>{esc(why)}</span>"
+        hint = f"<br><span class='hint'>{esc(STUB_HINT)}</span>" if "NotImplementedError" in why else ""
+        detail = "" if verdict["passed"] else f"<br><span class='why'>{esc(why)}</span>{hint}"
         rows.append(f"<li class='{mark}'><b>{esc(QUESTIONS.get(gid, gid))}</b> "
                     f"({verdict['points']:g} of {verdict['max_points']:g} points): {mark}{detail}</li>")
     if not cells:
@@ -90,8 +92,8 @@ def _quality(result: dict) -> str:
     grade = result.get("quality")
     if not grade:
         return "<h2>Code Quality: graded by your instructor</h2>"
-    note = ("your instructor's grade" if grade.get("kept")
-            else "a suggestion measured on your answer cells; your instructor reviews it and may change it")
+    note = ("Your instructor's grade" if grade.get("kept")
+            else "A suggestion measured on your answer cells; your instructor reviews it and may change it")
     return (f"<h2>Code Quality: {grade['points']:g} / 10</h2><p>{html.escape(note)}.</p>"
             f"<pre class='quality'>{html.escape(grade.get('comment') or '')}</pre>")
 

@@ -1,0 +1,261 @@
+"""The suggested Code Quality score: its signals, its rubric and where it is written."""
+
+from __future__ import annotations
+
+import copy
+import subprocess
+import sys
+
+import nbformat
+import pytest
+from nbgrader.api import Gradebook
+
+from autograder import course, gradebook, mutants, quality, report
+from autograder.demo import SUBMISSIONS
+from helpers import REPO
+
+
+def _with(cell_id: str, edit) -> nbformat.NotebookNode:
+    """The reference submission with answer cell ``cell_id``'s source passed through ``edit``."""
+    nb = copy.deepcopy(REFERENCE)
+    cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == cell_id)
+    cell.source = edit(cell.source)
+    return nb
+
+
+def _replace(old: str, new: str):
+    return lambda source: mutants.apply_edits(source, old, new, "quality test")
+
+
+def _long_function(n_lines: int) -> str:
+    """A documented, ruff-clean function of ``n_lines`` distinct code lines."""
+    body = "".join(f"    total += {i} * scale\n" for i in range(1, n_lines - 1))
+    head = '\n\ndef long_sum(scale):\n    """Sum of many multiples of scale."""\n    total = 0.0\n'
+    return f"{head}{body}    return total\n"
+
+
+REFERENCE = mutants.make_submission(None)
+DUPLICATED = '''
+
+def gripper_bodies_of(model):
+    """Ids of gripper_base and every body below it."""
+    gripper_root = model.body("gripper_base").id
+    gripper_bodies = set()
+    for body in range(model.nbody):
+        b = body
+        while b > 0 and b != gripper_root:
+            b = model.body_parentid[b]
+        if b == gripper_root:
+            gripper_bodies.add(body)
+    return gripper_bodies
+'''
+
+# One mutant per signal: (answer cell, edit, rubric part that loses, points lost, words the comment must hold)
+SIGNALS = {
+    "missing_docstring": ("pick_solution", _replace(
+        '    """Open, approach, descend, close, lift and hold.\n\n    Returns:\n        True if, after a 1 s hold, the '
+        "object's centre is at least 5 cm above where it\n        started (its own start height, not a guess at the "
+        "table's).\n    \"\"\"\n", ""), "documented", 1.0, "execute_pick (pick_solution line 1) has no docstring"),
+    "long_function": ("pick_solution", lambda s: s + _long_function(120), "modular", 3.0,
+                      "long_sum (pick_solution line 30), has 120 code lines"),
+    "duplicated_block": ("metrics_solution", lambda s: s + DUPLICATED, "modular", 1.0,
+                         "8 code lines at metrics_solution line 63 repeat metrics_solution line 17"),
+    "unused_import": ("pick_solution", lambda s: "import os\n" + s, "clean", 1.0,
+                      "`os` imported but unused (F401)"),
+    "unused_variable": ("pick_solution", _replace("    start_z = float(", "    spare = 1\n    start_z = float("),
+                        "clean", 1.0, "Local variable `spare` is assigned to but never used (F841)"),
+    "commented_out_code": ("pick_solution", _replace("    controller.close_gripper(force=30)\n",
+                                                     "    controller.close_gripper(force=30)\n"
+                                                     "    # controller.close_gripper(force=10)\n"),
+                           "clean", 1.0, "Found commented-out code (ERA001)"),
+    "style_finding": ("pick_solution", _replace("    if not controller.move_to_pose(grasp, n_steps=300):",
+                                                "    if controller.move_to_pose(grasp, n_steps=300) == False:"),
+                      "clean", 0.5, "(E712)"),
+}
+
+
+def test_reference_solution_scores_full_marks():
+    """Does the reference solution get the full 10, with nothing deducted in any part?"""
+    suggestion = quality.suggest(REFERENCE)
+    assert suggestion.points == 10 and suggestion.deductions == (), suggestion.comment
+    assert suggestion.answered == suggestion.asked == 11
+    assert quality.suggested_points(suggestion.comment) == 10
+
+
+@pytest.mark.parametrize("nb", [nbformat.read(mutants.RELEASE, as_version=4), None], ids=["blank_release", "nothing"])
+def test_blank_release_and_no_notebook_score_zero(nb):
+    """Does the untouched release (docstrings but no code), or no notebook at all, score 0 and say why?"""
+    suggestion = quality.suggest(nb)
+    assert suggestion.points == 0 and suggestion.answered == 0
+    assert "Answered 0 of 11 functions" in suggestion.comment and "execute_pick" in suggestion.comment
+
+
+def test_one_answered_function_scores_low():
+    """Does a submission that answers only the top grasp get a low score, scaled by what it answered?"""
+    nb = nbformat.read(SUBMISSIONS / "bob_top_grasp_only.ipynb", as_version=4)
+    suggestion = quality.suggest(nb)
+    assert suggestion.answered == 1 and suggestion.points == 1.0, suggestion.comment
+    assert "scaled by 1/11" in suggestion.comment
+
+
+@pytest.mark.parametrize("name", SIGNALS)
+def test_each_signal_costs_its_points_and_is_explained(name):
+    """Does each kind of bad code lower its own rubric part by its cost, and does the comment say where?"""
+    cell, edit, part, cost, words = SIGNALS[name]
+    suggestion = quality.suggest(_with(cell, edit))
+    assert suggestion.points == 10 - cost, suggestion.comment
+    assert suggestion.parts[part] == quality.PARTS[part] - cost
+    assert all(v == quality.PARTS[p] for p, v in suggestion.parts.items() if p != part), suggestion.parts
+    assert words in suggestion.comment, suggestion.comment
+    assert f"{part.capitalize()} {quality.PARTS[part] - cost:g}/{quality.PARTS[part]:g}" in suggestion.comment
+
+
+@pytest.mark.parametrize(("lines", "cost"), [(50, 0), (51, 1), (75, 1), (76, 2), (100, 2), (101, 3), (200, 3)])
+def test_longest_function_costs_one_point_per_25_lines_past_50(lines, cost):
+    """Is a function of up to 50 code lines free, and does each further 25 lines cost one more point?"""
+    suggestion = quality.suggest(_with("pick_solution", lambda s: s + _long_function(lines)))
+    assert suggestion.parts["modular"] == 3 - cost, suggestion.comment
+
+
+def test_a_part_never_goes_below_zero():
+    """Do five undocumented functions take the 3 documented points, and no more?"""
+    extra = "".join(f"\n\ndef helper_{i}(x):\n    return x + {i}\n" for i in range(5))
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + extra))
+    assert suggestion.parts["documented"] == 0 and suggestion.points == 7, suggestion.comment
+    assert "and 0 more" not in suggestion.comment and "helper_4" in suggestion.comment
+
+
+def test_noqa_comments_do_not_hide_findings():
+    """Is an unused import still deducted when the student silences it with '# noqa'?"""
+    suggestion = quality.suggest(_with("pick_solution", lambda s: "import os  # noqa: F401\n" + s))
+    assert suggestion.parts["clean"] == 3 and "(F401)" in suggestion.comment, suggestion.comment
+    suggestion = quality.suggest(_with("pick_solution", lambda s: "# ruff: noqa\nimport os\n" + s))
+    assert "`os` imported but unused (F401)" in suggestion.comment, suggestion.comment
+
+
+def test_a_cell_that_does_not_parse_costs_clean_points_and_its_functions():
+    """Does an answer cell with a syntax error cost 2 clean points and count its functions as unanswered?"""
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\ndef broken(:\n"))
+    assert suggestion.parts == {"documented": 3, "modular": 3, "clean": 2}, suggestion.comment
+    assert suggestion.answered == 10 and suggestion.points == 7.5  # 8 points scaled by 10/11, to the half point
+    assert "side_solution is not valid Python (line 28" in suggestion.comment
+    assert "still stubs or missing: generate_side_grasp" in suggestion.comment
+
+
+def test_the_projects_ruff_configuration_does_not_leak_in():
+    """Are unsorted imports (isort, which this repository's ruff config selects) left alone in answers?"""
+    imports = ('import sys\nimport json\n\n\ndef dumps_argv():\n    """argv as JSON."""\n'
+               "    return json.dumps(sys.argv)\n")
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\n\n" + imports))
+    assert suggestion.points == 10, suggestion.comment
+    own = subprocess.run([sys.executable, "-m", "ruff", "check", "--stdin-filename", "answer.py", "-"], cwd=REPO,
+                         input=imports, capture_output=True, text=True)
+    assert "I001" in own.stdout, "the repository's own config should flag the unsorted imports, or this test is moot"
+
+
+def test_imports_are_used_across_cells():
+    """Is an import in one answer cell that another answer cell uses not called unused?"""
+    use = '\n\ndef tilt(angle):\n    """Cosine of angle (rad)."""\n    return math.cos(angle)\n'
+    nb = _with("pose_solution", lambda s: "import math\n" + s)
+    side = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "side_solution")
+    side.source += use
+    assert quality.suggest(nb).points == 10
+
+
+def test_marker_is_read_back_only_from_suggestions():
+    """Is the suggested score read back from a suggestion's comment, and from no other comment?"""
+    assert quality.suggested_points(quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1])).comment) == 9
+    assert quality.suggested_points("Nice work; 9 / 10 from me") is None
+    assert quality.suggested_points(None) is None
+
+
+# -- the gradebook ---------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def course_root(tmp_path_factory):
+    """A scratch course with the assignment generated (runs nbgrader generate_assignment)."""
+    root = tmp_path_factory.mktemp("quality-course") / "course"
+    gradebook.ensure_assignment(root)
+    return root
+
+
+def _db(root):
+    return Gradebook(gradebook.db_url(root))
+
+
+def _set_by_hand(root, student: str, points: float) -> None:
+    """What formgrader does when an instructor saves a Code Quality score."""
+    with _db(root) as gb:
+        grade = gb.find_grade("quality_code", gradebook.NOTEBOOK_ID, "lab07_01", student)
+        grade.manual_score = points
+        grade.needs_manual_grade = False
+        gb.db.commit()
+
+
+@pytest.mark.slow
+def test_suggestion_is_the_manual_score_and_comment_in_formgrader(course_root):
+    """Is the suggestion stored as quality_code's manual score and comment, and does it reach grades.csv?"""
+    gradebook.record(course_root, "ann", {"pose_position": 7.0}, None)
+    suggestion = quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1]))
+    standing = gradebook.record_quality(course_root, "ann", suggestion)
+    assert (standing.points, standing.kept) == (9.0, False)
+    with _db(course_root) as gb:
+        grade = gb.find_grade("quality_code", gradebook.NOTEBOOK_ID, "lab07_01", "ann")
+        comment = gb.find_comment("quality_code", gradebook.NOTEBOOK_ID, "lab07_01", "ann")
+        assert grade.manual_score == 9.0 and grade.needs_manual_grade, "flagged for the instructor's review"
+        assert comment.manual_comment == suggestion.comment
+    scores = course.scores(course_root)
+    assert scores["ann"].quality == 9.0
+    csv = report.write_csv(scores.values(), course_root / "grades.csv").read_text().splitlines()
+    assert "ann,7,0,0,0,9,16" in csv
+    assert "ann" in report.table(scores.values()) and " 9 " in report.table(scores.values()).splitlines()[-1]
+
+
+@pytest.mark.slow
+def test_a_score_changed_by_hand_is_kept(course_root):
+    """When an instructor changed the suggested score, does a new suggestion leave their score alone?"""
+    gradebook.record(course_root, "bea", {}, None)
+    gradebook.record_quality(course_root, "bea", quality.suggest(REFERENCE))
+    _set_by_hand(course_root, "bea", 6.0)
+    standing = gradebook.record_quality(course_root, "bea", quality.suggest(None))
+    assert standing.kept and standing.points == 6.0 and standing.suggested == 0.0
+    assert course.scores(course_root)["bea"].quality == 6.0
+
+
+@pytest.mark.slow
+def test_an_unchanged_suggestion_is_replaced_by_the_new_one(course_root):
+    """When the score in the gradebook is still the last suggestion, does a regrade replace it?"""
+    gradebook.record(course_root, "cat", {}, None)
+    gradebook.record_quality(course_root, "cat", quality.suggest(REFERENCE))
+    standing = gradebook.record_quality(course_root, "cat", quality.suggest(None))
+    assert not standing.kept and standing.points == 0.0
+    assert course.scores(course_root)["cat"].quality == 0.0
+
+
+@pytest.mark.slow
+def test_a_score_graded_by_hand_before_any_suggestion_is_kept(course_root):
+    """Is a Code Quality score an instructor entered before the first suggestion kept, comment and all?"""
+    gradebook.record(course_root, "dan", {}, None)
+    _set_by_hand(course_root, "dan", 8.0)
+    standing = gradebook.record_quality(course_root, "dan", quality.suggest(REFERENCE))
+    assert standing.kept and standing.points == 8.0
+    with _db(course_root) as gb:
+        assert gb.find_comment("quality_code", gradebook.NOTEBOOK_ID, "lab07_01", "dan").manual_comment is None
+
+
+@pytest.mark.slow
+def test_suggest_quality_command_after_plain_autograde(course_root):
+    """Does 'python -m autograder suggest-quality' score each submitted notebook, keeping hand-set scores?"""
+    course.submit(course_root, "eve", SUBMISSIONS / "carol_never_converges.ipynb")
+    course.submit(course_root, "fay", SUBMISSIONS / "alice_perfect.ipynb")
+    for student in ("eve", "fay"):
+        gradebook.record(course_root, student, {}, None)
+    _set_by_hand(course_root, "fay", 6.0)
+    proc = subprocess.run([sys.executable, "-m", "autograder", "suggest-quality", "lab07_01",
+                           "--course", str(course_root)], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "eve: Code Quality suggested 9 / 10\n" in proc.stdout, proc.stdout
+    assert "fay: Code Quality suggested 10 / 10 (kept the instructor's 6)" in proc.stdout, proc.stdout
+    scores = course.scores(course_root)
+    assert (scores["eve"].quality, scores["fay"].quality) == (9.0, 6.0)
