@@ -23,8 +23,8 @@ import nbformat
 
 from autograder.mutants import RELEASE, SOURCE
 
-SKIPPED = ("scene_render", "pose_render", "control_selfcheck", "pick_selfcheck", "metrics_selfcheck",
-           "side_selfcheck", "side_filmstrip")
+SKIPPED = ("scene_render", "pose_render", "control_selfcheck", "pick_selfcheck", "pick_forceplot", "pick_heightplot",
+           "pick_animation", "metrics_selfcheck", "side_selfcheck", "side_filmstrip", "side_compare")
 SKIP_NOTE = "# Not run when graded: this cell only draws or self-checks. Run it yourself in JupyterLab.\n"
 CHECK_CALL = re.compile(r"checks\.check_(\w+)\((\w+)\)")
 HARNESS_MODULE = "autograder_harness"

@@ -29,6 +29,10 @@ def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
                           text=True, timeout=600)
 
 
+def _code_cells(path: Path) -> int:
+    return sum(c.cell_type == "code" for c in nbformat.read(path, as_version=4).cells)
+
+
 def _copy_release(tmp_path: Path) -> Path:
     path = tmp_path / mutants.NOTEBOOK
     shutil.copy(mutants.RELEASE, path)
@@ -46,7 +50,7 @@ def test_blank_release_passes_nbgrader_validate_but_fails_ours(tmp_path):
     assert ours.returncode == 1, ours.stderr
     lines = ours.stdout.splitlines()
     failed = [line.split(":")[0].strip() for line in lines[1:] if line.startswith("  ")]
-    assert lines[0] == f"{notebook.name}: {len(failed)} of 31 code cells failed:"
+    assert lines[0] == f"{notebook.name}: {len(failed)} of {_code_cells(notebook)} code cells failed:"
     assert set(SELF_CHECKS) <= set(failed), failed
     assert not any(label.startswith(("setup_", "pose_p", "pose_o", "pose_w")) for label in failed), failed
     for self_check in SELF_CHECKS:
@@ -62,7 +66,7 @@ def test_solved_copy_passes_and_a_mutant_shows_its_assertion(tmp_path):
     nbformat.write(mutants.make_submission(None), solved)
     ours = _run("grasplab", "validate", solved.name, cwd=tmp_path)
     assert ours.returncode == 0, ours.stdout + ours.stderr
-    assert ours.stdout.strip() == "solved.ipynb: all 31 code cells ran; every self-check passed."
+    assert ours.stdout.strip() == f"solved.ipynb: all {_code_cells(solved)} code cells ran; every self-check passed."
     narrow = tmp_path / "narrow.ipynb"
     nbformat.write(mutants.make_submission(next(m for m in mutants.MUTANTS if m.name == "narrow_width")), narrow)
     ours = _run("grasplab", "validate", narrow.name, cwd=tmp_path)
