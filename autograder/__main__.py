@@ -6,6 +6,8 @@
     python -m autograder demo [--out DIR] [--plain]
                                               grade the bundled demo class (sandboxed, or plain nbgrader)
     python -m autograder build-demo           rewrite the demo submissions from the reference
+    python -m autograder report OUT [--bins N]
+                                              per-criterion histogram of OUT/grades.csv, printed and saved as PNG
     python -m autograder suggest-quality lab07_01 [--course DIR]
                                               suggest Code Quality in the gradebook after nbgrader autograde
 """
@@ -54,8 +56,9 @@ def demo(out: Path, *, plain: bool = False) -> int:
     for nb in notebooks:
         course.submit(root, nb.stem, nb)
     print(f"autograding {len(notebooks)} demo submissions with nbgrader ...", flush=True)
-    course.autograde(root)
-    suggest_quality(root)
+    course.autograde(root, feedback=False)
+    suggest_quality(root)  # before the feedback, so that it shows the Code Quality comment
+    course.nbgrader(root, "generate_feedback", course.ASSIGNMENT, "--force")
     scores = course.scores(root)
     print()
     print(report.table(scores.values()))
@@ -103,6 +106,20 @@ def build_demo() -> int:
     return 0
 
 
+def report_command(out: Path, *, bins: int) -> int:
+    """Print the class's per-criterion histogram and save it as ``out/histogram.png``; 2 without grades."""
+    from autograder import report
+
+    try:
+        text, png = report.class_report(out, bins=bins)
+    except (report.GradesUnreadable, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(text)
+    print(f"\nhistogram: {png}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m autograder", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -129,9 +146,14 @@ def main(argv: list[str] | None = None) -> int:
     p_quality.add_argument("assignment", choices=["lab07_01"])
     p_quality.add_argument("--course", type=Path, default=Path(os.environ.get("GRASPLAB_COURSE_ROOT", mutants.REPO)),
                            help="the nbgrader course whose gradebook is updated (default: this repository)")
+    p_report = sub.add_parser("report", help="per-criterion histogram of a graded class, as text and PNG")
+    p_report.add_argument("out", type=Path, help="the --out folder of 'grade' or 'demo' (it holds grades.csv)")
+    p_report.add_argument("--bins", type=int, default=5, help="equal-width bins per criterion (default: %(default)s)")
     args = parser.parse_args(argv)
     if args.command == "suggest-quality":
         return suggest_quality(args.course.resolve())
+    if args.command == "report":
+        return report_command(args.out.resolve(), bins=args.bins)
     if args.command == "demo":
         return demo(args.out.resolve(), plain=args.plain)
     if args.command == "grade":

@@ -436,14 +436,14 @@ def deductions(signals: Signals) -> tuple[Deduction, ...]:
     for f in signals.functions:
         if f.needs_docstring and not f.documented:
             kind = "class" if f.is_class else "function"
-            out.append(Deduction("documented", 1.0, f"{kind} {f.name} ({f.cell} line {f.line}) has no docstring"))
+            out.append(Deduction("documented", 1.0, f"{kind} `{f.name}` ({f.cell} line {f.line}) has no docstring"))
     real = [f for f in signals.functions if not f.is_class and not f.stub]
     if real:
         longest = max(real, key=lambda f: f.code_lines)
         extra = longest.code_lines - FREE_FUNCTION_LINES
         if extra > 0:
             cost = min(PARTS["modular"], 1.0 + (extra - 1) // LINES_PER_POINT)
-            out.append(Deduction("modular", cost, f"the longest function, {longest.name} ({longest.cell} line "
+            out.append(Deduction("modular", cost, f"the longest function, `{longest.name}` ({longest.cell} line "
                                  f"{longest.line}), has {longest.code_lines} code lines (up to {FREE_FUNCTION_LINES} "
                                  f"are free, 1 point off beyond that and 1 more per {LINES_PER_POINT} lines)"))
     for d in signals.duplicates:
@@ -465,31 +465,32 @@ def _part_line(part: str, earned: float, items: list[Deduction]) -> str:
     head = f"{part.capitalize()} {earned:g}/{PARTS[part]:g}"
     if not items:
         return head + ": nothing to deduct."
-    listed = [f"-{d.points:g} {d.reason}" for d in items[:_LISTED]]
+    listed = [f"{d.points:g} {'point' if d.points == 1 else 'points'} off: {d.reason}" for d in items[:_LISTED]]
     if len(items) > _LISTED:
         listed.append(f"and {len(items) - _LISTED} more like these")
-    return head + ":\n" + "\n".join(f"  {line}" for line in listed)
+    return head + ":\n" + "\n".join(f"    - {line}" for line in listed)
 
 
 def score(signals: Signals) -> Suggestion:
-    """The rubric applied to ``signals``: points, per-part points and the comment."""
+    """The rubric applied to ``signals``: points, per-part points and the comment (Markdown, as formgrader shows it)."""
     found = deductions(signals)
     parts = {part: _capped(part, list(found)) for part in PARTS}
     answered, asked = len(signals.answered), len(signals.asked)
     share = answered / asked if asked else 1.0
     points = _half(sum(parts.values()) * share)
     lines = [f"Suggested Code Quality: {points:g} / 10 (measured by the autograder on your answer cells; "
-             "your instructor reviews it and may change it)."]
-    lines += [_part_line(part, parts[part], [d for d in found if d.part == part]) for part in PARTS]
+             "your instructor reviews it and may change it).", ""]
+    items = [_part_line(part, parts[part], [d for d in found if d.part == part]) for part in PARTS]
     if signals.ruff_error:
-        lines.append(f"ruff could not check these cells ({signals.ruff_error}), so Clean counts no ruff findings.")
+        items.append(f"ruff could not check these cells ({signals.ruff_error}), so Clean counts no ruff findings.")
     if asked:
         missing = [name for name in signals.asked if name not in signals.answered]
         line = f"Answered {answered} of {asked} functions"
         if missing:
-            line += (f"; still stubs or missing: {', '.join(missing)}. The parts' {sum(parts.values()):g} points "
-                     f"are scaled by {answered}/{asked}")
-        lines.append(line + ".")
+            line += (f"; still stubs or missing: {', '.join(f'`{name}`' for name in missing)}. "
+                     f"The parts' {sum(parts.values()):g} points are scaled by {answered}/{asked}")
+        items.append(line + ".")
+    lines += [f"- {item}" for item in items]
     return Suggestion(points, parts, found, answered, asked, "\n".join(lines))
 
 

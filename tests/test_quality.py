@@ -55,9 +55,9 @@ SIGNALS = {
     "missing_docstring": ("pick_solution", _replace(
         '    """Open, approach, descend, close, lift and hold.\n\n    Returns:\n        True if, after a 1 s hold, the '
         "object's centre is at least 5 cm above where it\n        started (its own start height, not a guess at the "
-        "table's).\n    \"\"\"\n", ""), "documented", 1.0, "execute_pick (pick_solution line 1) has no docstring"),
+        "table's).\n    \"\"\"\n", ""), "documented", 1.0, "`execute_pick` (pick_solution line 1) has no docstring"),
     "long_function": ("pick_solution", lambda s: s + _long_function(120), "modular", 3.0,
-                      "long_sum (pick_solution line 30), has 120 code lines"),
+                      "`long_sum` (pick_solution line 30), has 120 code lines"),
     "duplicated_block": ("metrics_solution", lambda s: s + DUPLICATED, "modular", 1.0,
                          "8 code lines at metrics_solution line 63 repeat metrics_solution line 17"),
     "unused_import": ("pick_solution", lambda s: "import os\n" + s, "clean", 1.0,
@@ -139,7 +139,7 @@ def test_a_cell_that_does_not_parse_costs_clean_points_and_its_functions():
     assert suggestion.parts == {"documented": 3, "modular": 3, "clean": 2}, suggestion.comment
     assert suggestion.answered == 10 and suggestion.points == 7.5  # 8 points scaled by 10/11, to the half point
     assert "side_solution is not valid Python (line 28" in suggestion.comment
-    assert "still stubs or missing: generate_side_grasp" in suggestion.comment
+    assert "still stubs or missing: `generate_side_grasp`" in suggestion.comment
 
 
 def test_the_projects_ruff_configuration_does_not_leak_in():
