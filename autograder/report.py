@@ -1,13 +1,23 @@
-"""Per-criterion tables and CSV files of a graded class."""
+"""Per-criterion tables, CSV files and histograms of a graded class.
+
+``python -m autograder report OUT`` reads ``OUT/grades.csv`` (as ``python -m autograder grade``
+or ``demo`` write it), prints a text histogram per criterion and saves the same as
+``OUT/histogram.png``.
+"""
 
 from __future__ import annotations
 
 import csv
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, NamedTuple
 
-from autograder.course import StudentScores
+import numpy as np
+
 from autograder.mutants import CRITERIA
+
+if TYPE_CHECKING:  # nbgrader, behind autograder.course, loads only where scores are read from a gradebook
+    from autograder.course import StudentScores
 
 COLUMNS = ("student_id", *CRITERIA, "quality", "total")
 
@@ -43,3 +53,130 @@ def write_csv(scores: Iterable[StudentScores], path: Path) -> Path:
         writer.writeheader()
         writer.writerows(rows(scores))
     return path
+
+
+QUALITY_POINTS = 10
+BAR_WIDTH = 30  # characters of the longest bar in the text histogram
+PNG_NAME = "histogram.png"
+PNG_COLUMNS = 3  # charts per row of the PNG
+BIN_RULE = "a bin a-b holds a <= points < b; the last, full marks too"
+
+
+class Histogram(NamedTuple):
+    """How a class's points on one criterion spread over equal-width bins.
+
+    Attributes:
+        criterion: the column of grades.csv, e.g. ``pose`` or ``total``.
+        maximum: the criterion's points.
+        edges: (bins + 1,) bin edges in points, from 0 to ``maximum``; each bin holds its lower edge,
+            the last one its upper edge too.
+        counts: (bins,) students per bin.
+        blank: students with no value (e.g. Code Quality not graded yet).
+    """
+
+    criterion: str
+    maximum: float
+    edges: np.ndarray
+    counts: np.ndarray
+    blank: int
+
+    def labels(self) -> list[str]:
+        """One label per bin, e.g. ``16-20``."""
+        return [f"{lo:g}-{hi:g}" for lo, hi in zip(self.edges[:-1], self.edges[1:], strict=True)]
+
+
+class GradesUnreadable(ValueError):
+    """grades.csv is missing or lacks the columns a report needs; the message says what to run."""
+
+
+def read_grades(path: Path) -> list[dict[str, str]]:
+    """The rows of a grades.csv; GradesUnreadable if the file or its criterion columns are missing."""
+    if not path.is_file():
+        raise GradesUnreadable(f"no grades file at {path}; grade the class first, e.g. "
+                               f"'python -m autograder grade lab07_01 --submissions DIR --out {path.parent}'")
+    with path.open(newline="", encoding="utf-8") as f:
+        reader = csv.DictReader(f)
+        missing = [c for c in ("student_id", *CRITERIA, "total") if c not in (reader.fieldnames or [])]
+        if missing:
+            raise GradesUnreadable(f"{path} lacks the columns {missing}; is it a grades.csv of "
+                                   "'python -m autograder grade'?")
+        return list(reader)
+
+
+def _value(raw: str | None, where: str) -> float | None:
+    if raw is None or not raw.strip():
+        return None
+    try:
+        return float(raw)
+    except ValueError as exc:
+        raise GradesUnreadable(f"{where}: {raw!r} is not a number of points") from exc
+
+
+def histograms(rows: Sequence[dict[str, str]], *, bins: int = 5) -> list[Histogram]:
+    """One histogram per criterion, then Code Quality (if anyone has a score) and the total."""
+    if bins < 1:
+        raise ValueError(f"bins must be at least 1, not {bins}")
+    maxima = dict(CRITERIA)
+    graded_quality = any((r.get("quality") or "").strip() for r in rows)
+    if graded_quality:
+        maxima["quality"] = QUALITY_POINTS
+    maxima["total"] = sum(CRITERIA.values()) + (QUALITY_POINTS if graded_quality else 0)
+    out = []
+    for criterion, maximum in maxima.items():
+        values = [_value(r.get(criterion), f"{r.get('student_id')}/{criterion}") for r in rows]
+        points = np.array([v for v in values if v is not None], dtype=float)
+        edges = np.linspace(0.0, float(maximum), bins + 1)
+        counts, _ = np.histogram(np.clip(points, 0.0, maximum), bins=edges)
+        out.append(Histogram(criterion, float(maximum), edges, counts, sum(v is None for v in values)))
+    return out
+
+
+def histogram_text(hists: Sequence[Histogram], *, n_students: int) -> str:
+    """The histograms as text: a block per criterion, a bar of ``#`` and a count per bin."""
+    most = max([1, *(int(h.counts.max(initial=0)) for h in hists)])
+    label_width = max(len(label) for h in hists for label in h.labels())
+    lines = [f"points per criterion, {n_students} students ({BIN_RULE})"]
+    for h in hists:
+        title = "total" if h.criterion == "total" else h.criterion
+        lines.append(f"\n{title} (max {h.maximum:g})" + (f", {h.blank} not graded" if h.blank else ""))
+        for label, count in zip(h.labels(), h.counts, strict=True):
+            bar = "#" * int(round(BAR_WIDTH * count / most))
+            lines.append(f"  {label:>{label_width}} | {bar:<{BAR_WIDTH}} {count}")
+    return "\n".join(lines)
+
+
+def histogram_png(hists: Sequence[Histogram], path: Path, *, n_students: int) -> Path:
+    """Save the histograms as one PNG (a bar chart per criterion, three to a row, 100 dpi); return its path."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
+
+    ncols = min(PNG_COLUMNS, len(hists))
+    nrows = -(-len(hists) // ncols)
+    fig = Figure(figsize=(4.0 * ncols, 3.2 * nrows), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
+    for ax, h in zip(axes, hists, strict=False):
+        bars = ax.bar(range(len(h.counts)), h.counts, color="tab:blue")
+        ax.bar_label(bars, fontsize=8)
+        ax.set_xticks(range(len(h.counts)), h.labels(), fontsize=8)
+        ax.set_title(f"{h.criterion} (max {h.maximum:g})" + (f", {h.blank} not graded" if h.blank else ""))
+        ax.set_xlabel("points")
+        ax.set_ylabel("students")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_ylim(0, max(1, int(h.counts.max(initial=0))) * 1.15)
+    for ax in axes[len(hists):]:
+        ax.set_visible(False)
+    fig.suptitle(f"points per criterion, {n_students} students ({BIN_RULE})", fontsize=10)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, format="png")
+    return path
+
+
+def class_report(out: Path, *, bins: int = 5) -> tuple[str, Path]:
+    """(the text histogram, the path of the PNG) of ``out/grades.csv``; the PNG is written into ``out``."""
+    rows = read_grades(out / "grades.csv")
+    if not rows:
+        raise GradesUnreadable(f"{out / 'grades.csv'} has no students in it")
+    hists = histograms(rows, bins=bins)
+    return histogram_text(hists, n_students=len(rows)), histogram_png(hists, out / PNG_NAME, n_students=len(rows))
