@@ -17,9 +17,9 @@ Rubric (the notebook's ``quality_code`` cell shows the same text to students):
   (whitespace and comments ignored).
 - **clean (4 points):** 1 point off for each unused import, unused local variable, unused
   redefinition or line of commented-out code (ruff F401, F841, F811, ERA001); 2 points off for
-  each answer cell that does not parse; 0.5 off for each other ruff finding (the rules
-  ``E``, ``W``, ``F``, ``B``, ``N`` at line length 120, minus F821 and E402, which a notebook's
-  names from other cells set off). ``# noqa`` comments are ignored.
+  each answer cell that does not parse or is too long to measure; 0.5 off for each other ruff
+  finding (the rules ``E``, ``W``, ``F``, ``B``, ``N`` at line length 120, minus F821 and E402,
+  which a notebook's names from other cells set off). ``# noqa`` comments are ignored.
 - **answered:** the three parts add up to 10, which is then scaled by the share of the
   release's stub functions (``raise NotImplementedError()``) that have an answer. A blank
   release scores 0.
@@ -59,6 +59,7 @@ UNPARSED_COST = 2.0
 FINDING_COST = 0.5
 MARKER = re.compile(r"^Suggested Code Quality: (\d+(?:\.\d+)?) / 10\b")
 RUFF_TIMEOUT_S = 60.0
+MAX_CELL_CHARS = 200_000  # a longer answer cell is not measured (it counts as not parsing)
 _LISTED = 6  # findings listed by name in the comment before "and N more"
 
 
@@ -128,7 +129,7 @@ class Signals:
         functions: every function, method and class, in source order.
         findings: ruff findings (syntax errors excluded; see ``unparsed``).
         duplicates: repeated blocks of code.
-        unparsed: (grade_id, error) of each answer cell that is not valid Python.
+        unparsed: (grade_id, what is wrong) of each answer cell that is not valid Python or is too long.
         asked: qualified names of the functions the release leaves as stubs.
         ruff_error: why ruff could not check the cells (empty when it did).
     """
@@ -275,13 +276,13 @@ def _functions_in(answer: Answer, tree: ast.Module) -> list[Function]:
 
 
 def _parse(answer: Answer) -> ast.Module | str:
-    """The cell's syntax tree, or the reason it does not parse."""
+    """The cell's syntax tree, or why it does not parse (a phrase that follows the cell's name)."""
     try:
         return ast.parse(answer.source)
     except SyntaxError as exc:
-        return f"line {exc.lineno}: {exc.msg}"
+        return f"is not valid Python (line {exc.lineno}: {exc.msg})"
     except (ValueError, RecursionError, MemoryError) as exc:
-        return f"{type(exc).__name__}"
+        return f"is not valid Python ({type(exc).__name__})"
 
 
 # -- ruff ------------------------------------------------------------------------------------
@@ -412,7 +413,13 @@ def measure(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNode | 
     template = template if template is not None else nbformat.read(RELEASE, as_version=4)
     answers = answer_cells(nb, template)
     parsed, unparsed, functions = [], [], []
+    oversized = {a.grade_id for a in answers if len(a.source) > MAX_CELL_CHARS}
+    answers = tuple(Answer(a.grade_id, "") if a.grade_id in oversized else a for a in answers)
+    too_long = f"is longer than {MAX_CELL_CHARS} characters, so it was not measured"
+    unparsed += [(gid, too_long) for gid in sorted(oversized)]
     for answer in answers:
+        if answer.grade_id in oversized:
+            continue
         tree = _parse(answer)
         if isinstance(tree, str):
             unparsed.append((answer.grade_id, tree))
@@ -450,7 +457,7 @@ def deductions(signals: Signals) -> tuple[Deduction, ...]:
         out.append(Deduction("modular", 1.0, f"{d.length} code lines at {d.cell} line {d.line} repeat "
                              f"{d.first_cell} line {d.first_line}; make them one function"))
     for cell, error in signals.unparsed:
-        out.append(Deduction("clean", UNPARSED_COST, f"{cell} is not valid Python ({error})"))
+        out.append(Deduction("clean", UNPARSED_COST, f"{cell} {error}"))
     for f in signals.findings:
         cost = 1.0 if f.code in UNUSED_CODES else FINDING_COST
         out.append(Deduction("clean", cost, f"{f.cell} line {f.line}: {f.message} ({f.code})"))

@@ -162,6 +162,14 @@ def test_imports_are_used_across_cells():
     assert quality.suggest(nb).points == 10
 
 
+def test_a_huge_cell_is_not_measured_and_costs_like_one_that_does_not_parse():
+    """Is an answer cell of more than MAX_CELL_CHARS left unmeasured, costing 2 clean points and its functions?"""
+    filler = "\n# padding" * (quality.MAX_CELL_CHARS // 10 + 1)
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + filler))
+    assert suggestion.parts["clean"] == 2 and suggestion.answered == 10, suggestion.comment
+    assert f"side_solution is longer than {quality.MAX_CELL_CHARS} characters" in suggestion.comment
+
+
 def test_marker_is_read_back_only_from_suggestions():
     """Is the suggested score read back from a suggestion's comment, and from no other comment?"""
     assert quality.suggested_points(quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1])).comment) == 9
