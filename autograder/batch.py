@@ -14,7 +14,9 @@ import csv
 import io
 import json
 import os
+import shutil
 import sys
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
@@ -86,10 +88,69 @@ def summary_table(results: list[dict]) -> str:
                                for i, (v, w) in enumerate(zip(row, widths, strict=True))) for row in [header, *rows])
 
 
-def _progress(done: int, total: int, text: str) -> None:
-    width = 30
-    filled = int(width * done / max(total, 1))
-    print(f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {text}", file=sys.stderr, flush=True)
+def plain_line(done: int, total: int, text: str, *, elapsed_s: float) -> str:
+    """A progress line for logs (not a terminal): ``3/5 graded (60 %, 12 s): alice: 90/90 ok``."""
+    return f"{done}/{total} graded ({100 * done // max(total, 1)} %, {elapsed_s:.0f} s): {text}"
+
+
+def _clock(seconds: float) -> str:
+    minutes, secs = divmod(int(round(seconds)), 60)
+    return f"{minutes // 60}:{minutes % 60:02d}:{secs:02d}" if minutes >= 60 else f"{minutes}:{secs:02d}"
+
+
+def bar_line(done: int, total: int, text: str, *, elapsed_s: float, columns: int, width: int = 30) -> str:
+    """A progress bar for a terminal, redrawn in place: ``\\r[####....] 3/5 60% 0:12 left 0:08 text``.
+
+    It starts with a carriage return and ends by clearing the rest of the line; on a narrow terminal
+    the bar gets shorter (down to 10 characters) and the text is cut, so the line fits in ``columns``.
+    """
+    width = max(10, min(width, columns - 50))
+    filled = width * done // max(total, 1)
+    left = f" left {_clock(elapsed_s / done * (total - done))}" if 0 < done < total else ""
+    head = f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {100 * done // max(total, 1)}% " \
+           f"{_clock(elapsed_s)}{left}"
+    room = columns - len(head) - 2
+    tail = "" if room < 4 or not text else " " + (text if len(text) <= room else text[: room - 3] + "...")
+    return f"\r{head}{tail}\x1b[K"
+
+
+class Progress:
+    """Progress of a batch on ``stream``: a bar redrawn in place on a terminal, a plain line per step otherwise.
+
+    Args:
+        total: steps to come.
+        stream: where to write (default: stderr).
+        tty: draw a bar; default: whether ``stream`` is a terminal.
+    """
+
+    def __init__(self, total: int, *, stream=None, tty: bool | None = None) -> None:
+        self.total, self.done = total, 0
+        self.stream = sys.stderr if stream is None else stream
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)()) if tty is None else tty
+        self.started = time.monotonic()
+        if self.tty and total:
+            self._write(bar_line(0, total, "", elapsed_s=0.0, columns=self._columns()))
+
+    def _columns(self) -> int:
+        return shutil.get_terminal_size((100, 24)).columns
+
+    def _write(self, text: str) -> None:
+        self.stream.write(text)
+        self.stream.flush()
+
+    def step(self, text: str) -> None:
+        """One more step done, described by ``text``."""
+        self.done += 1
+        elapsed = time.monotonic() - self.started
+        if self.tty:
+            self._write(bar_line(self.done, self.total, text, elapsed_s=elapsed, columns=self._columns()))
+        else:
+            self._write(plain_line(self.done, self.total, text, elapsed_s=elapsed) + "\n")
+
+    def close(self) -> None:
+        """End the bar's line (a terminal only)."""
+        if self.tty and self.total:
+            self._write("\n")
 
 
 def _finish(out: Path, root: Path, payload: dict, handed_in: nbformat.NotebookNode | None) -> dict:
@@ -127,7 +188,7 @@ def grade(submissions: Path, out: Path, *, course_root: Path, workers: int, forc
     todo = [e for e in entries if force or e.student_id not in done]
     print(f"grading {len(todo)} of {len(entries)} submissions with {workers} workers "
           f"({len(entries) - len(todo)} already graded)", file=sys.stderr, flush=True)
-    finished = 0
+    progress = Progress(len(todo))
     with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=get_context("spawn")) as pool:
         futures = {pool.submit(_grade_in_worker, e.student_id, nbformat.writes(e.notebook) if e.notebook else None,
                                e.message, limits, not unsafe): e for e in todo}
@@ -136,8 +197,8 @@ def grade(submissions: Path, out: Path, *, course_root: Path, workers: int, forc
         gradebook.ensure_assignment(course_root)  # while the workers start; before the first result is stored
         for future in as_completed(futures):
             result = _finish(out, course_root, future.result(), futures[future].notebook)
-            finished += 1
-            _progress(finished, len(todo), f"{result['student_id']}: {result['autograded']:g}/90 {result['status']}")
+            progress.step(f"{result['student_id']}: {result['autograded']:g}/90 {result['status']}")
+    progress.close()
     results = []
     for e in entries:
         path = results_dir / f"{e.student_id}.json"
