@@ -464,7 +464,8 @@ def deductions(signals: Signals) -> tuple[Deduction, ...]:
     return tuple(out)
 
 
-def _half(value: float) -> float:
+def round_half(value: float) -> float:
+    """``value`` rounded to the nearest half point, halves rounded up (0.75 -> 1.0)."""
     return math.floor(value * 2.0 + 0.5) / 2.0
 
 
@@ -484,7 +485,7 @@ def score(signals: Signals) -> Suggestion:
     parts = {part: _capped(part, list(found)) for part in PARTS}
     answered, asked = len(signals.answered), len(signals.asked)
     share = answered / asked if asked else 1.0
-    points = _half(sum(parts.values()) * share)
+    points = round_half(sum(parts.values()) * share)
     lines = [f"Suggested Code Quality: {points:g} / 10 (measured by the autograder on your answer cells; "
              "your instructor reviews it and may change it).", ""]
     items = [_part_line(part, parts[part], [d for d in found if d.part == part]) for part in PARTS]

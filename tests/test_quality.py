@@ -35,6 +35,7 @@ def _long_function(n_lines: int) -> str:
 
 
 REFERENCE = mutants.make_submission(None)
+ASKED = len(quality.measure(nbformat.read(mutants.RELEASE, as_version=4)).asked)  # the release's stubs: 11
 DUPLICATED = '''
 
 def gripper_bodies_of(model):
@@ -78,7 +79,7 @@ def test_reference_solution_scores_full_marks():
     """Does the reference solution get the full 10, with nothing deducted in any part?"""
     suggestion = quality.suggest(REFERENCE)
     assert suggestion.points == 10 and suggestion.deductions == (), suggestion.comment
-    assert suggestion.answered == suggestion.asked == 11
+    assert suggestion.answered == suggestion.asked == ASKED >= 11
     assert quality.suggested_points(suggestion.comment) == 10
 
 
@@ -87,15 +88,15 @@ def test_blank_release_and_no_notebook_score_zero(nb):
     """Does the untouched release (docstrings but no code), or no notebook at all, score 0 and say why?"""
     suggestion = quality.suggest(nb)
     assert suggestion.points == 0 and suggestion.answered == 0
-    assert "Answered 0 of 11 functions" in suggestion.comment and "execute_pick" in suggestion.comment
+    assert f"Answered 0 of {ASKED} functions" in suggestion.comment and "execute_pick" in suggestion.comment
 
 
 def test_one_answered_function_scores_low():
     """Does a submission that answers only the top grasp get a low score, scaled by what it answered?"""
     nb = nbformat.read(SUBMISSIONS / "bob_top_grasp_only.ipynb", as_version=4)
     suggestion = quality.suggest(nb)
-    assert suggestion.answered == 1 and suggestion.points == 1.0, suggestion.comment
-    assert "scaled by 1/11" in suggestion.comment
+    assert suggestion.answered == 1 and suggestion.points == quality.round_half(10 / ASKED) <= 1, suggestion.comment
+    assert f"scaled by 1/{ASKED}" in suggestion.comment
 
 
 @pytest.mark.parametrize("name", SIGNALS)
@@ -137,7 +138,7 @@ def test_a_cell_that_does_not_parse_costs_clean_points_and_its_functions():
     """Does an answer cell with a syntax error cost 2 clean points and count its functions as unanswered?"""
     suggestion = quality.suggest(_with("side_solution", lambda s: s + "\ndef broken(:\n"))
     assert suggestion.parts == {"documented": 3, "modular": 3, "clean": 2}, suggestion.comment
-    assert suggestion.answered == 10 and suggestion.points == 7.5  # 8 points scaled by 10/11, to the half point
+    assert suggestion.answered == ASKED - 1 and suggestion.points == quality.round_half(8 * (ASKED - 1) / ASKED)
     assert "side_solution is not valid Python (line 28" in suggestion.comment
     assert "still stubs or missing: `generate_side_grasp`" in suggestion.comment
 
@@ -166,7 +167,7 @@ def test_a_huge_cell_is_not_measured_and_costs_like_one_that_does_not_parse():
     """Is an answer cell of more than MAX_CELL_CHARS left unmeasured, costing 2 clean points and its functions?"""
     filler = "\n# padding" * (quality.MAX_CELL_CHARS // 10 + 1)
     suggestion = quality.suggest(_with("side_solution", lambda s: s + filler))
-    assert suggestion.parts["clean"] == 2 and suggestion.answered == 10, suggestion.comment
+    assert suggestion.parts["clean"] == 2 and suggestion.answered == ASKED - 1, suggestion.comment
     assert f"side_solution is longer than {quality.MAX_CELL_CHARS} characters" in suggestion.comment
 
 
