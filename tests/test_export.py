@@ -143,7 +143,7 @@ def test_unknown_tag_and_magics_are_clear_errors(tmp_path):
         export(_write(nb, tmp_path / "a.ipynb"), tmp_path / "out")
     nb = mutants.make_submission(None)
     _cell(nb, "side_solution").source += "\n%timeit generate_side_grasp([0, 0, 0], [0.02, 0.02, 0.02])\n"
-    with pytest.raises(ExportError, match=r"grasp_planner \(cells pose_solution, side_solution\): invalid syntax"):
+    with pytest.raises(ExportError, match=r"side_solution \(grasp_planner\): invalid syntax at line 28: '%timeit"):
         export(_write(nb, tmp_path / "b.ipynb"), tmp_path / "out")
 
 

@@ -203,14 +203,15 @@ def module_sources(groups: dict[str, list[Cell]], imports: dict[str, str], noteb
     problems: list[str] = []
     names: dict[str, tuple[set[str], set[str]]] = {}
     for module, body in bodies.items():
-        try:
-            compile(body, f"{module}.py", "exec")
+        for cell in groups[module]:
+            try:
+                compile(cell.source, cell.label, "exec")
+            except SyntaxError as exc:
+                code = (exc.text or "").strip()
+                problems.append(f"{cell.label} ({module}): {exc.msg} at line {exc.lineno}: {code!r}; IPython syntax "
+                                "such as %magic or !command cannot be exported, move it to another cell")
+        if not problems:
             names[module] = defined_and_used(body)
-        except SyntaxError as exc:
-            cells = ", ".join(c.label for c in groups[module])
-            problems.append(f"{module} (cells {cells}): {exc.msg} at line {exc.lineno} of the joined cells: "
-                            f"{(exc.text or '').strip()!r}; IPython syntax such as %magic or !command cannot be "
-                            "exported, move it to another cell")
     if problems:
         raise ExportError("cannot export:\n  " + "\n  ".join(problems))
     owners = {name: m for m, (defined, _) in names.items() for name in defined}
