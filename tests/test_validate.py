@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -110,3 +111,23 @@ def test_a_name_error_after_a_failure_points_back_to_it():
     assert "an earlier cell failed" in missing.describe(after_failure=True)
     assert "earlier" not in missing.describe(after_failure=False)
     assert "stub is still in the code" in CellFailure(3, "pose_selfcheck", "NotImplementedError", "").describe()
+
+
+def _requires(package: str) -> set[str]:
+    """Names of the packages ``package`` needs (extras left out), from its installed metadata."""
+    from importlib.metadata import requires
+
+    names = set()
+    for spec in requires(package) or []:
+        if "extra ==" not in spec:
+            names.add(re.split(r"[\s<>=!~;\[(]", spec, maxsplit=1)[0].lower().replace("_", "-"))
+    return names
+
+
+def test_student_requirements_bring_what_validate_runs_with():
+    """Do the student's requirements (JupyterLab, ipykernel) bring nbclient and nbformat, which validate needs, so
+    that grasplab itself need not depend on them?"""
+    wanted = (mutants.RELEASE.parent / "requirements.txt").read_text(encoding="utf-8").split()
+    assert "ipykernel" in wanted and "jupyterlab>=4" in wanted
+    assert "jupyter-server" in _requires("jupyterlab") and "nbconvert" in _requires("jupyter-server")
+    assert {"nbclient", "nbformat"} <= _requires("nbconvert")
