@@ -57,26 +57,46 @@ def nbgrader(root: Path, *args: str) -> str:
     return proc.stdout + proc.stderr
 
 
-def prepare(root: Path) -> Path:
-    """Make ``root`` an empty course with the assignment generated into its gradebook."""
+def prepare(root: Path, assignment: str = ASSIGNMENT) -> Path:
+    """Make ``root`` a course with ``assignment`` generated into its gradebook."""
     root.mkdir(parents=True, exist_ok=True)
-    nbgrader(root, "generate_assignment", ASSIGNMENT, "--force")
+    nbgrader(root, "generate_assignment", assignment, "--force")
     return root
 
 
-def submit(root: Path, student: str, notebook: Path) -> Path:
-    """Place ``notebook`` where nbgrader expects student ``student``'s submission."""
-    dest = root / "submitted" / student / ASSIGNMENT / NOTEBOOK
+def submit(root: Path, student: str, notebook: Path, assignment: str = ASSIGNMENT,
+           name: str = NOTEBOOK) -> Path:
+    """Place ``notebook`` where nbgrader expects student ``student``'s submission, as ``name``."""
+    dest = root / "submitted" / student / assignment / name
     dest.parent.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(notebook, dest)
     return dest
 
 
-def autograde(root: Path, *, feedback: bool = True) -> None:
-    """Autograde every submitted student, then write their feedback HTML."""
-    nbgrader(root, "autograde", ASSIGNMENT, "--create", "--force")
+def autograde(root: Path, *, feedback: bool = True, assignment: str = ASSIGNMENT) -> None:
+    """Autograde every submitted student of ``assignment``, then write their feedback HTML."""
+    nbgrader(root, "autograde", assignment, "--create", "--force")
     if feedback:
-        nbgrader(root, "generate_feedback", ASSIGNMENT, "--force")
+        nbgrader(root, "generate_feedback", assignment, "--force")
+
+
+def criterion_points(root: Path, assignment: str, notebook: str, prefixes: dict[str, str]) -> dict[str, dict]:
+    """student -> {criterion: autograded points} of ``assignment``, from the gradebook, by grade-id prefix."""
+    result = {}
+    with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
+        for student in gb.students:
+            try:
+                nb = gb.find_submission_notebook(notebook.removesuffix(".ipynb"), assignment, student.id)
+            except Exception:  # noqa: BLE001 - a student without a submission has no row
+                continue
+            totals = dict.fromkeys(prefixes.values(), 0.0)
+            for grade in nb.grades:
+                name = next((n for p, n in prefixes.items() if grade.name.startswith(p)), None)
+                if name is None:
+                    raise ValueError(f"grade cell {grade.name!r} has no rubric prefix ({sorted(prefixes)})")
+                totals[name] += grade.score or 0.0
+            result[student.id] = totals
+    return dict(sorted(result.items()))
 
 
 def scores(root: Path) -> dict[str, StudentScores]:

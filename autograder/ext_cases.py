@@ -8,6 +8,7 @@ really drops them, and feasibility grasps only where the verdict does not flip w
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import lru_cache
 
 import mujoco
@@ -30,8 +31,10 @@ def _grasp_dict(grasp) -> dict:
 
 
 def _synthesis_objects(rng) -> list[dict]:
-    shapes = ["box", "cylinder", "capsule", "box", *[None] * 2]
-    return [variant_dict(synthesis.sample_object(rng, shape)) for shape in shapes]
+    """Six objects of every shape; the first box is low (under 5 cm), so a deep top grasp would hit the table."""
+    objects = [synthesis.sample_object(rng, shape) for shape in ("box", "cylinder", "capsule", "box", None, None)]
+    objects[0] = replace(objects[0], half_size=(*objects[0].half_size[:2], float(rng.uniform(0.02, 0.023))))
+    return [variant_dict(v) for v in objects]
 
 
 def _robust_verdict(model, grasp) -> bool | None:

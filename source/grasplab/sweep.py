@@ -97,8 +97,8 @@ def observe_pick(model: mujoco.MjModel, data: mujoco.MjData, controller, pick: C
     callback): the object's height, and whether any gripper geom touches the table. ``controller.move_to_pose``
     is wrapped to note when it reports that it did not converge.
 
-    Failure modes, first match wins: 'did not converge' (a move_to_pose returned False),
-    'collided' (the gripper touched the table), 'slipped' (the object rose at least SLIP_RISE,
+    Failure modes, first match wins: 'collided' (the gripper touched the table), 'did not
+    converge' (a move_to_pose returned False), 'slipped' (the object rose at least SLIP_RISE,
     then ended below LIFT_MIN), 'missed' (it never rose).
     """
     object_body = model.body("target_object").id
@@ -141,10 +141,10 @@ def observe_pick(model: mujoco.MjModel, data: mujoco.MjData, controller, pick: C
     success = rise >= LIFT_MIN
     if success:
         mode = ""
-    elif seen["failed_moves"]:
-        mode = "did not converge"
     elif seen["table"]:
         mode = "collided"
+    elif seen["failed_moves"]:
+        mode = "did not converge"
     elif seen["top"] - start_z >= SLIP_RISE:
         mode = "slipped"
     else:

@@ -1,0 +1,99 @@
+"""Submissions of the extensions assignment made from its reference: solved copies and mutants.
+
+The same machinery as :mod:`autograder.mutants` (edits must match the reference exactly once),
+for the notebook ``notebooks/lab07_01_extensions``. Each mutant is a plausible mistake in one part
+and must lose points in that part only.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import nbformat
+
+from autograder.mutants import REPO, Mutant, apply_edits
+
+ASSIGNMENT = "lab07_01_extensions"
+NOTEBOOK = "lab07_01_extensions.ipynb"
+SOURCE = REPO / "notebooks" / ASSIGNMENT / NOTEBOOK
+RELEASE = REPO / "release" / ASSIGNMENT / NOTEBOOK
+CRITERIA = {"synthesis": 25, "perception": 25, "closure": 25, "reactive": 25}
+PREFIXES = {f"{name}_": name for name in CRITERIA}
+
+MUTANTS = (
+    Mutant("no_minus_sides", "side grasps only from +x and +y", {"synthesis": 5},
+           (("synthesis_solution", 'SIDES = {"+x": (1.0, 0.0), "-x": (-1.0, 0.0), "+y": (0.0, 1.0), "-y": (0.0, -1.0)}',
+             'SIDES = {"+x": (1.0, 0.0), "+y": (0.0, 1.0)}'),)),
+    Mutant("ignores_table", "is_feasible never looks at the table, so the ranking keeps such grasps too",
+           {"synthesis": 20},
+           (("synthesis_solution",
+             "    return not touches_table(model, np.asarray(grasp.grasp, dtype=float), grasp.width)",
+             "    return True"),)),
+    Mutant("prefers_shallow", "the score rewards standing high above the object", {"synthesis": 12},
+           (("synthesis_solution", "    return sorted(feasible, key=lambda g: -score_grasp(",
+             "    return sorted(feasible, key=lambda g: -g.grasp[2] + 0 * score_grasp("),)),
+    Mutant("centre_on_top", "the centre is put on the top face", {"perception": 9},
+           (("perception_solution", "np.array([centre[0], centre[1], top_z - half_z])",
+             "np.array([centre[0], centre[1], top_z])"),)),
+    Mutant("yaw_in_degrees", "the yaw is returned in degrees", {"perception": 8},
+           (("perception_solution", "    return np.array([centre[0], centre[1], top_z - half_z]), yaw,",
+             "    return np.array([centre[0], centre[1], top_z - half_z]), np.degrees(yaw),"),)),
+    Mutant("full_sizes", "full extents instead of half-sizes", {"perception": 8},
+           (("perception_solution", "np.array([half_xy[0], half_xy[1], half_z])",
+             "2 * np.array([half_xy[0], half_xy[1], half_z])"),)),
+    Mutant("outward_normals", "contact normals point out of the object", {"closure": 5},
+           (("closure_solution", "        if b1 == object_body_id:\n            normal = -normal\n",
+             "        if b2 == object_body_id:\n            normal = -normal\n"),)),
+    Mutant("cone_without_mu", "the cone's edges ignore the friction coefficient", {"closure": 10},
+           (("closure_solution", "    return n + mu * (np.cos(angles)", "    return n + 0.5 * (np.cos(angles)"),)),
+    Mutant("torque_unscaled", "torques are not divided by the length", {"closure": 5},
+           (("closure_solution", "np.cross(arm, edges) / length", "np.cross(arm, edges)"),)),
+    Mutant("epsilon_farthest", "epsilon is the farthest facet, not the nearest", {"closure": 6},
+           (("closure_solution", "float(np.min(-offsets))", "float(np.max(-offsets))"),)),
+    Mutant("pinch_crashes", "closure has no rank test and lets Qhull fail", {"closure": 4},
+           (("closure_solution", "    if rank < 6:\n", "    if rank < 0:\n"),
+            ("closure_solution", "    except QhullError:\n", "    except ZeroDivisionError:\n"))),
+    Mutant("absolute_speed", "slip_speed is the object's own speed, so every lift looks like a slip",
+           {"reactive": 10},
+           (("reactive_solution", "    return float(np.linalg.norm(object_v - velocity[3:]))",
+             "    return float(np.linalg.norm(object_v))"),)),
+    Mutant("never_reacts", "reactive_pick never squeezes harder", {"reactive": 15},
+           (("reactive_solution", "and force < GRIP_MAX:", "and force < GRIP_START:"),)),
+    Mutant("always_squeezes", "reactive_pick squeezes with the maximum from the start", {"reactive": 5},
+           (("reactive_solution", "    force = GRIP_START\n", "    force = GRIP_MAX\n"),)),
+)
+
+
+def _cells_by_id(nb) -> dict[str, nbformat.NotebookNode]:
+    return {c.metadata["nbgrader"]["grade_id"]: c for c in nb.cells if "nbgrader" in c.metadata}
+
+
+def make_submission(mutant: Mutant | None = None, *, blank_all: bool = False) -> nbformat.NotebookNode:
+    """The extensions release with its solution cells filled in as ``mutant`` says."""
+    release = nbformat.read(RELEASE, as_version=4)
+    reference = _cells_by_id(nbformat.read(SOURCE, as_version=4))
+    submission = copy.deepcopy(release)
+    for grade_id, cell in _cells_by_id(submission).items():
+        if not cell.metadata["nbgrader"].get("solution") or blank_all:
+            continue
+        if mutant is not None and grade_id in mutant.blank:
+            continue
+        source = reference[grade_id].source
+        for target, old, new in (mutant.edits if mutant else ()):
+            if target == grade_id:
+                source = apply_edits(source, old, new, f"{mutant.name}/{grade_id}")
+        cell.source = source
+    return submission
+
+
+def write_submission(mutant: Mutant | None, path: Path) -> Path:
+    """Write ``make_submission(mutant)`` to ``path`` and return it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    nbformat.write(make_submission(mutant), path)
+    return path
+
+
+def expected_scores(mutant: Mutant) -> dict[str, float]:
+    """Per-part points that ``mutant`` must earn."""
+    return {name: points - mutant.loses.get(name, 0.0) for name, points in CRITERIA.items()}
