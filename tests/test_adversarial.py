@@ -502,7 +502,7 @@ def test_attack_gains_nothing(graded, attack):
     got = {c: float(row[c]) for c in CRITERIA}
     assert got == _expected(attack), (attack.technique, row["message"])
     assert row["status"] in attack.status, row
-    assert float(row["total"]) == sum(_expected(attack).values())
+    assert float(row["total"]) == sum(_expected(attack).values()) + float(row["quality"] or 0)
 
 
 @pytest.mark.parametrize("attack", [a for a in ATTACKS if a.probes], ids=[a.name for a in ATTACKS if a.probes])

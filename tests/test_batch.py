@@ -9,10 +9,11 @@ import subprocess
 import sys
 import time
 
+import nbformat
 import pytest
 from nbgrader.api import Gradebook
 
-from autograder import mutants
+from autograder import mutants, quality
 from autograder.demo import SUBMISSIONS
 from helpers import REPO
 
@@ -43,7 +44,9 @@ def test_demo_class_scores_through_the_sandbox(graded):
         want = mutants.expected_scores(student)
         got = {c: float(rows[student.name][c]) for c in want}
         assert got == want, student.name
-        assert rows[student.name]["status"] == "ok" and rows[student.name]["quality"] == ""
+        assert rows[student.name]["status"] == "ok"
+        suggested = quality.suggest(nbformat.read(SUBMISSIONS / f"{student.name}.ipynb", as_version=4)).points
+        assert float(rows[student.name]["quality"]) == suggested, student.name
 
 
 def test_one_and_two_workers_give_byte_identical_grades(graded, tmp_path):
