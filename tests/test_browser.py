@@ -1,0 +1,288 @@
+"""The course in a real browser: a student runs the lab in JupyterLab, an instructor grades in formgrader.
+
+Headless Debian Chromium drives JupyterLab 4 on localhost. Screenshots go to the session's
+``browser-artifacts`` folder; the student notebook's and one feedback page's are also written to
+``docs/`` for the README. Run alone with ``python -m pytest -m browser``.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import re
+import shutil
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import nbformat
+import pytest
+from browser_support import (
+    BrowserMissing,
+    chromium,
+    jupyter_lab,
+    require_chromium,
+    save_png,
+    wait_for,
+)
+
+from autograder import course, mutants, report
+from autograder.demo import SUBMISSIONS
+from autograder.gradebook import db_url
+from autograder.mutants import NOTEBOOK, RELEASE
+from helpers import REPO
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+SELF_CHECKS = ("pose_selfcheck", "control_selfcheck", "pick_selfcheck", "metrics_selfcheck", "side_selfcheck")
+# The function whose stub each self-check of the blank release reaches first.
+STUB_REACHED = {"pose_selfcheck": "generate_top_grasp", "control_selfcheck": "GripperController.move_to_pose",
+                "pick_selfcheck": "generate_top_grasp", "metrics_selfcheck": "evaluate_grasp_quality",
+                "side_selfcheck": "generate_top_grasp"}
+QUALITY = "quality_code"
+GRADED = ("alice_perfect", "bob_top_grasp_only")
+RUN_TIMEOUT = 900.0  # s for a whole notebook: OSMesa renders on a shared 2-core machine
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _chromium_installed() -> None:
+    """Fail (never skip) every browser test at once when Chromium is missing."""
+    try:
+        require_chromium()
+    except BrowserMissing as exc:
+        pytest.fail(str(exc), pytrace=False)
+
+
+@pytest.fixture(scope="module")
+def artifacts(tmp_path_factory) -> Path:
+    """Where the browser tests leave their screenshots: ``$GRASPLAB_BROWSER_ARTIFACTS``, or the session's tmp."""
+    chosen = os.environ.get("GRASPLAB_BROWSER_ARTIFACTS")
+    path = Path(chosen) if chosen else tmp_path_factory.getbasetemp() / "browser-artifacts"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _grade_ids(path: Path) -> list[str]:
+    nb = nbformat.read(path, as_version=4)
+    return [c.metadata.get("nbgrader", {}).get("grade_id", "") for c in nb.cells]
+
+
+def _student_folder(folder: Path, solved: bool) -> Path:
+    """The release folder as a student unpacks it, with the notebook solved from the reference or untouched."""
+    folder.mkdir(parents=True)
+    for item in RELEASE.parent.iterdir():
+        shutil.copy(item, folder / item.name)
+    if solved:
+        mutants.write_submission(None, folder / NOTEBOOK)
+    return folder
+
+
+@pytest.fixture
+def student_lab(tmp_path) -> Iterator:
+    """A factory: (JupyterLab, Chromium) serving a student folder; both are stopped after the test."""
+    from contextlib import ExitStack
+
+    with ExitStack() as stack:
+        def start(solved: bool):
+            folder = _student_folder(tmp_path / "student", solved)
+            # A student's kernel sees the installed grasplab, never the instructor's autograder.
+            lab = stack.enter_context(jupyter_lab(folder, tmp_path / "lab-state", drop_env=("PYTHONPATH",)))
+            driver = stack.enter_context(chromium(tmp_path / "chromium-profile", height=1300))
+            return folder, lab, driver
+
+        yield start
+
+
+def test_solved_notebook_runs_in_jupyterlab_with_frames_and_passing_self_checks(student_lab, artifacts):
+    """Run All in JupyterLab on a solved copy: do the grasp frames show as images and every self-check pass?"""
+    from lab_page import hide_left_sidebar, open_notebook, run_and_wait, save, scroll_to
+
+    folder, lab, driver = student_lab(solved=True)
+    ids = _grade_ids(folder / NOTEBOOK)
+    open_notebook(driver, lab.url(f"lab/tree/{NOTEBOOK}"), len(ids))
+    try:
+        state = run_and_wait(driver, "Run", "runmenu:run-all", timeout=RUN_TIMEOUT)
+        save(driver)
+    finally:
+        save_png(driver.get_screenshot_as_png(), artifacts / "student-notebook-end.png")
+
+    assert not [i for i, c in enumerate(state) if c.code and c.count is None], "Run All stopped before the end"
+    assert sum(c.images for c in state) >= 4, "the scene, the grasp frames and both filmstrips should show as <img>"
+    for name in SELF_CHECKS:
+        cell = state[ids.index(name)]
+        assert cell.errors == () and "Self-check passed" in cell.text, f"{name} shows: {cell.text}"
+    saved = nbformat.read(folder / NOTEBOOK, as_version=4)  # what the student hands in
+    for name in SELF_CHECKS:
+        outputs = saved.cells[ids.index(name)].outputs
+        assert not [o for o in outputs if o.output_type == "error"], f"{name} saved with an error"
+    assert sum("image/png" in o.get("data", {}) for c in saved.cells for o in c.get("outputs", [])) >= 4
+
+    hide_left_sidebar(driver)
+    scroll_to(driver, ids.index("pick_filmstrip"), outputs=True)
+    shot = save_png(driver.get_screenshot_as_png(), artifacts / "student-notebook.png")
+    shutil.copyfile(shot, REPO / "docs" / "student-notebook.png")
+
+
+def _first_unrun(state, after: int) -> int | None:
+    return next((i for i, c in enumerate(state) if i > after and c.code and c.count is None), None)
+
+
+def test_blank_release_shows_each_self_check_failing_with_a_short_message(student_lab, artifacts):
+    """Run past each error on the untouched release: does each self-check fail briefly, pointing at the stub?"""
+    from lab_page import cells, open_notebook, run_and_wait, scroll_to, select_cell
+
+    folder, lab, driver = student_lab(solved=False)
+    ids = _grade_ids(folder / NOTEBOOK)
+    open_notebook(driver, lab.url(f"lab/tree/{NOTEBOOK}"), len(ids))
+    # Run All stops at the first error; like a student, carry on from the next cell until all have run.
+    start = _first_unrun(cells(driver), -1)
+    try:
+        for _ in range(len(ids)):
+            if start is None:
+                break
+            select_cell(driver, start)
+            state = run_and_wait(driver, "Run", "notebook:run-all-below", timeout=RUN_TIMEOUT)
+            start = _first_unrun(state, start)
+    finally:
+        save_png(driver.get_screenshot_as_png(), artifacts / "release-notebook-end.png")
+    assert start is None, "some cells never ran"
+
+    state = cells(driver)
+    assert not state[ids.index("setup_imports")].errors and not state[ids.index("setup_scene")].errors
+    for name in SELF_CHECKS:
+        shown = "\n".join(state[ids.index(name)].errors)
+        assert "NotImplementedError" in shown, f"{name} shows: {shown}"
+        assert f"in {STUB_REACHED[name]}" in shown and "# YOUR CODE HERE" in shown, \
+            f"{name}'s error should point at the stub to fill in: {shown}"
+        frames = re.findall(r"^Cell In\[\d+\], line \d+", shown, flags=re.MULTILINE)
+        assert 1 <= len(frames) <= 3 and len(shown.splitlines()) <= 40, f"{name} shows a traceback wall:\n{shown}"
+        assert "site-packages" not in shown, f"{name}'s traceback descends into library code:\n{shown}"
+    scroll_to(driver, ids.index("pose_selfcheck"))
+    save_png(driver.get_screenshot_as_png(), artifacts / "release-self-check.png")
+
+
+# ---------------------------------------------------------------- formgrader
+
+
+@pytest.fixture(scope="module")
+def graded_class(tmp_path_factory) -> tuple[Path, Path]:
+    """(course root, grade output) after ``python -m autograder grade`` of two demo students.
+
+    Like a real class, the students run their notebooks before handing them in, so that their
+    feedback can show their own frames.
+    """
+    from autograder.__main__ import run_like_a_student
+
+    base = tmp_path_factory.mktemp("formgrader")
+    submissions = base / "submissions"
+    submissions.mkdir()
+    for student in GRADED:
+        ran = run_like_a_student(nbformat.read(SUBMISSIONS / f"{student}.ipynb", as_version=4))
+        nbformat.write(ran, submissions / f"{student}.ipynb")
+    site = base / "site"  # JupyterLab's root; the course must sit below it for formgrader
+    root, out = site / "course", base / "out"
+    proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions", str(submissions),
+                           "--out", str(out), "--course", str(root), "--workers", "2"],
+                          cwd=REPO, capture_output=True, text=True, timeout=1200)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return root, out
+
+
+def _quality_grade(root: Path, student: str) -> tuple[float | None, str | None, str]:
+    """(manual score, manual comment, submission notebook id) of ``student``'s Code Quality cell."""
+    from nbgrader.api import Gradebook
+
+    notebook = NOTEBOOK.removesuffix(".ipynb")
+    with Gradebook(db_url(root)) as gb:
+        grade = gb.find_grade(QUALITY, notebook, "lab07_01", student)
+        comment = gb.find_comment(QUALITY, notebook, "lab07_01", student)
+        return grade.manual_score, comment.manual_comment, gb.find_submission_notebook(notebook, "lab07_01",
+                                                                                      student).id
+
+
+def _exported(root: Path, path: Path) -> dict[str, dict[str, str]]:
+    """``nbgrader export`` of the course, as student id -> row."""
+    course.nbgrader(root, "export", "--to", str(path))
+    with path.open(newline="", encoding="utf-8") as f:
+        return {row["student_id"]: row for row in csv.DictReader(f)}
+
+
+def _offline_mathjax(message: str) -> bool:
+    """Is this console error formgrader failing to load MathJax from its CDN (its page hard-codes the URL)?
+
+    Offline, formgrader's page script stops after loading the grades and comments: the score
+    boxes still save on change, but its keyboard shortcuts are not set up.
+    """
+    return "cdnjs.cloudflare.com/ajax/libs/mathjax" in message or "MathJax is not defined" in message
+
+
+def test_formgrader_shows_code_quality_and_saves_a_manual_score(graded_class, tmp_path, artifacts):
+    """In formgrader, does Code Quality show its current (suggested) score and a typed score reach the exports?"""
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    root, _ = graded_class
+    student = "bob_top_grasp_only"
+    before, comment, submission_id = _quality_grade(root, student)
+    new_score = 7.0 if before != 7.0 else 6.0
+    with jupyter_lab(root.parent, tmp_path / "lab-state", cwd=REPO, env={"GRASPLAB_COURSE_ROOT": str(root)}) as lab, \
+            chromium(tmp_path / "chromium-profile", height=1100) as driver:
+        lab.log_in(driver)
+        driver.get_log("browser")  # from here on, only formgrader's own messages
+        driver.get(lab.address(f"formgrader/submissions/{submission_id}/"))
+        wait_for(lambda: driver.execute_script(
+            "return window.formgrader && formgrader.grades.loaded && formgrader.comments.loaded"),
+            timeout=120, what="formgrader to load the submission's grades and comments")
+        page_errors = [e["message"] for e in driver.get_log("browser")
+                       if e["level"] == "SEVERE" and not _offline_mathjax(e["message"])]
+        assert page_errors == [], f"formgrader's page reported errors: {page_errors}"
+        box = driver.find_element(By.ID, QUALITY)
+        driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", box)
+        shown = box.get_attribute("value")
+        if before is None:
+            assert shown == "", f"an ungraded Code Quality cell shows {shown!r}"
+        else:  # a suggested score was written into the gradebook: formgrader shows it and its comment
+            assert float(shown) == before, f"formgrader shows {shown!r}, the gradebook holds {before}"
+            if comment:
+                assert driver.find_element(By.ID, f"{QUALITY}-comment").get_attribute("value") == comment
+        save_png(driver.get_screenshot_as_png(), artifacts / "formgrader-before.png")
+
+        box.click()
+        box.send_keys(Keys.CONTROL, "a")
+        box.send_keys(f"{new_score:g}", Keys.TAB)  # leaving the box saves it
+        wait_for(lambda: _quality_grade(root, student)[0] == new_score, timeout=60,
+                 what=f"the gradebook to hold Code Quality {new_score:g}")
+        assert float(box.get_attribute("value")) == new_score
+        save_png(driver.get_screenshot_as_png(), artifacts / "formgrader.png")
+
+    scores = course.scores(root)
+    assert scores[student].quality == new_score and scores[student].autograded == 20
+    with report.write_csv(scores.values(), tmp_path / "grades.csv").open(newline="", encoding="utf-8") as f:
+        written = {row["student_id"]: row for row in csv.DictReader(f)}
+    assert float(written[student]["quality"]) == new_score and float(written[student]["total"]) == 20 + new_score
+    exported = _exported(root, tmp_path / "export.csv")
+    assert float(exported[student]["score"]) == 20 + new_score
+    assert float(exported["alice_perfect"]["score"]) == 90 + (_quality_grade(root, "alice_perfect")[0] or 0)
+
+
+def test_feedback_page_renders_in_chromium(graded_class, tmp_path, artifacts):
+    """Opened in Chromium, does a student's feedback page show their points and their grasp frames?"""
+    from selenium.webdriver.common.by import By
+
+    _, out = graded_class
+    page = out / "feedback" / "bob_top_grasp_only.html"
+    with chromium(tmp_path / "chromium-profile", width=1100, height=1000) as driver:
+        driver.get(page.as_uri())
+        body = wait_for(lambda: driver.find_element(By.TAG_NAME, "body").text, timeout=60, what="the feedback page")
+        images = wait_for(lambda: [i for i in driver.find_elements(By.TAG_NAME, "img")
+                                   if driver.execute_script("return arguments[0].complete && "
+                                                            "arguments[0].naturalWidth > 0", i)],
+                          timeout=60, what="the feedback's frames to load")
+        # The whole page in one picture, up to a height a README can show.
+        height = driver.execute_script("return document.documentElement.scrollHeight")
+        driver.set_window_size(1100, min(int(height) + 150, 4000))
+        shot = save_png(driver.get_screenshot_as_png(), artifacts / "feedback.png")
+    assert "feedback for bob_top_grasp_only" in body and "Autograded: 20 / 90" in body, body[:500]
+    assert images, "the feedback should show the student's own frames"
+    shutil.copyfile(shot, REPO / "docs" / "feedback.png")
