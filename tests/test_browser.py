@@ -14,6 +14,7 @@ import shutil
 import subprocess
 import sys
 from collections.abc import Iterator
+from contextlib import ExitStack
 from pathlib import Path
 
 import nbformat
@@ -81,8 +82,6 @@ def _student_folder(folder: Path, solved: bool) -> Path:
 @pytest.fixture
 def student_lab(tmp_path) -> Iterator:
     """A factory: (JupyterLab, Chromium) serving a student folder; both are stopped after the test."""
-    from contextlib import ExitStack
-
     with ExitStack() as stack:
         def start(solved: bool):
             folder = _student_folder(tmp_path / "student", solved)
