@@ -41,6 +41,7 @@ SELF_CHECKS = ("pose_selfcheck", "control_selfcheck", "pick_selfcheck", "metrics
 STUB_REACHED = {"pose_selfcheck": "generate_top_grasp", "control_selfcheck": "GripperController.move_to_pose",
                 "pick_selfcheck": "generate_top_grasp", "metrics_selfcheck": "evaluate_grasp_quality",
                 "side_selfcheck": "generate_top_grasp"}
+FRAME_CELLS = ("pose_render", "pick_filmstrip", "side_filmstrip")  # each draws the student's own grasp
 QUALITY = "quality_code"
 GRADED = ("alice_perfect", "bob_top_grasp_only")
 RUN_TIMEOUT = 900.0  # s for a whole notebook: OSMesa renders on a shared 2-core machine
@@ -85,8 +86,9 @@ def student_lab(tmp_path) -> Iterator:
     with ExitStack() as stack:
         def start(solved: bool):
             folder = _student_folder(tmp_path / "student", solved)
-            # A student's kernel sees the installed grasplab, never the instructor's autograder.
-            lab = stack.enter_context(jupyter_lab(folder, tmp_path / "lab-state", drop_env=("PYTHONPATH",)))
+            # A student's kernel sees the installed grasplab, never the instructor's autograder or secret.
+            lab = stack.enter_context(jupyter_lab(folder, tmp_path / "lab-state",
+                                                  drop_env=("PYTHONPATH", "GRASPLAB_COURSE_SECRET")))
             driver = stack.enter_context(chromium(tmp_path / "chromium-profile", height=1300))
             return folder, lab, driver
 
@@ -108,6 +110,8 @@ def test_solved_notebook_runs_in_jupyterlab_with_frames_and_passing_self_checks(
 
     assert not [i for i, c in enumerate(state) if c.code and c.count is None], "Run All stopped before the end"
     assert sum(c.images for c in state) >= 4, "the scene, the grasp frames and both filmstrips should show as <img>"
+    for name in FRAME_CELLS:
+        assert state[ids.index(name)].images >= 1, f"{name} shows no image"
     for name in SELF_CHECKS:
         cell = state[ids.index(name)]
         assert cell.errors == () and "Self-check passed" in cell.text, f"{name} shows: {cell.text}"
