@@ -80,45 +80,46 @@ def autograde(root: Path, *, feedback: bool = True, assignment: str = ASSIGNMENT
         nbgrader(root, "generate_feedback", assignment, "--force")
 
 
-def criterion_points(root: Path, assignment: str, notebook: str, prefixes: dict[str, str]) -> dict[str, dict]:
-    """student -> {criterion: autograded points} of ``assignment``, from the gradebook, by grade-id prefix."""
-    result = {}
+def _graded_cells(root: Path, assignment: str, notebook: str, prefixes: dict[str, str]):
+    """(student id, [(criterion, nbgrader Grade), ...]) of each student with a submission, sorted by id."""
     with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
-        for student in gb.students:
+        for student in sorted(gb.students, key=lambda s: s.id):
             try:
                 nb = gb.find_submission_notebook(notebook.removesuffix(".ipynb"), assignment, student.id)
             except Exception:  # noqa: BLE001 - a student without a submission has no row
                 continue
-            totals = dict.fromkeys(prefixes.values(), 0.0)
+            cells = []
             for grade in nb.grades:
                 name = next((n for p, n in prefixes.items() if grade.name.startswith(p)), None)
                 if name is None:
                     raise ValueError(f"grade cell {grade.name!r} has no rubric prefix ({sorted(prefixes)})")
-                totals[name] += grade.score or 0.0
-            result[student.id] = totals
-    return dict(sorted(result.items()))
+                cells.append((name, grade))
+            yield student.id, cells
+
+
+def criterion_points(root: Path, assignment: str, notebook: str, prefixes: dict[str, str]) -> dict[str, dict]:
+    """student -> {criterion: autograded points} of ``assignment``, from the gradebook, by grade-id prefix."""
+    result = {}
+    for student, cells in _graded_cells(root, assignment, notebook, prefixes):
+        totals = dict.fromkeys(prefixes.values(), 0.0)
+        for name, grade in cells:
+            totals[name] += grade.score or 0.0
+        result[student] = totals
+    return result
 
 
 def scores(root: Path) -> dict[str, StudentScores]:
-    """Per-criterion scores of every student in the course's gradebook."""
+    """Per-criterion scores of every student in the course's gradebook (Code Quality: its manual score)."""
     result = {}
-    with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
-        for student in gb.students:
-            try:
-                nb = gb.find_submission_notebook(NOTEBOOK.removesuffix(".ipynb"), ASSIGNMENT, student.id)
-            except Exception:  # noqa: BLE001 - a student without a submission has no row
-                continue
-            totals: dict[str, float | None] = {name: 0.0 for name in PREFIXES.values()}
-            for grade in nb.grades:
-                name = next((n for p, n in PREFIXES.items() if grade.name.startswith(p)), None)
-                if name is None:
-                    raise ValueError(f"grade cell {grade.name!r} has no rubric prefix ({sorted(PREFIXES)})")
-                if name == "quality":
-                    totals[name] = grade.manual_score
-                else:
-                    totals[name] += grade.score or 0.0
-            result[student.id] = StudentScores(student.id, **totals)
-    return dict(sorted(result.items()))
+    for student, cells in _graded_cells(root, ASSIGNMENT, NOTEBOOK, PREFIXES):
+        totals: dict[str, float | None] = dict.fromkeys(PREFIXES.values(), 0.0)
+        for name, grade in cells:
+            if name == "quality":
+                totals[name] = grade.manual_score
+            else:
+                totals[name] += grade.score or 0.0
+        result[student] = StudentScores(student, **totals)
+    return result
 
 
 def feedback_path(root: Path, student: str) -> Path:

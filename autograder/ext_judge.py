@@ -13,6 +13,7 @@ import numpy as np
 from autograder import perception, reference_ext, synthesis
 from autograder.harness import scene, variant_from
 from autograder.judge import LIFT_MIN, Fail, Verdict, replay, value_of
+from autograder.judge import judge as verdict_of
 from autograder.reactive import GRIP_GENTLE
 from grasplab.grasps import Contact
 from grasplab.kinematics import arm_targets, quat_to_mat
@@ -427,11 +428,5 @@ JUDGES = {fn.__name__: fn for fn in (
 
 
 def judge(grade_id: str, cases: dict, evidence) -> Verdict:
-    """The verdict of one graded cell; unreadable evidence fails, it never crashes the grader."""
-    try:
-        measured = JUDGES[grade_id](cases, evidence)
-    except Fail as exc:
-        return Verdict(grade_id, False, str(exc))
-    except Exception as exc:  # noqa: BLE001 - malformed evidence must score zero, not crash
-        return Verdict(grade_id, False, f"the evidence of this test is unreadable ({type(exc).__name__}: {exc})")
-    return Verdict(grade_id, True, "", measured)
+    """The verdict of one graded cell of the extensions; unreadable evidence fails, it never crashes the grader."""
+    return verdict_of(grade_id, cases, evidence, JUDGES)

@@ -7,12 +7,12 @@ and must lose points in that part only.
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
 
 import nbformat
 
-from autograder.mutants import REPO, Mutant, apply_edits
+from autograder import mutants
+from autograder.mutants import REPO, Mutant
 
 ASSIGNMENT = "lab07_01_extensions"
 NOTEBOOK = "lab07_01_extensions.ipynb"
@@ -65,35 +65,16 @@ MUTANTS = (
 )
 
 
-def _cells_by_id(nb) -> dict[str, nbformat.NotebookNode]:
-    return {c.metadata["nbgrader"]["grade_id"]: c for c in nb.cells if "nbgrader" in c.metadata}
-
-
-def make_submission(mutant: Mutant | None = None, *, blank_all: bool = False) -> nbformat.NotebookNode:
+def make_submission(mutant: Mutant | None = None) -> nbformat.NotebookNode:
     """The extensions release with its solution cells filled in as ``mutant`` says."""
-    release = nbformat.read(RELEASE, as_version=4)
-    reference = _cells_by_id(nbformat.read(SOURCE, as_version=4))
-    submission = copy.deepcopy(release)
-    for grade_id, cell in _cells_by_id(submission).items():
-        if not cell.metadata["nbgrader"].get("solution") or blank_all:
-            continue
-        if mutant is not None and grade_id in mutant.blank:
-            continue
-        source = reference[grade_id].source
-        for target, old, new in (mutant.edits if mutant else ()):
-            if target == grade_id:
-                source = apply_edits(source, old, new, f"{mutant.name}/{grade_id}")
-        cell.source = source
-    return submission
+    return mutants.make_submission(mutant, source=SOURCE, release=RELEASE)
 
 
 def write_submission(mutant: Mutant | None, path: Path) -> Path:
     """Write ``make_submission(mutant)`` to ``path`` and return it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    nbformat.write(make_submission(mutant), path)
-    return path
+    return mutants.write_submission(mutant, path, source=SOURCE, release=RELEASE)
 
 
 def expected_scores(mutant: Mutant) -> dict[str, float]:
     """Per-part points that ``mutant`` must earn."""
-    return {name: points - mutant.loses.get(name, 0.0) for name, points in CRITERIA.items()}
+    return mutants.expected_scores(mutant, CRITERIA)

@@ -498,10 +498,11 @@ JUDGES = {fn.__name__: fn for fn in (
     pick_lift, pick_hold, pick_contacts, pick_table, metrics_contacts, metrics_force, metrics_span, metrics_score)}
 
 
-def judge(grade_id: str, cases: dict, evidence) -> Verdict:
-    """The verdict of one graded cell; unreadable evidence fails, it never crashes the grader."""
+def judge(grade_id: str, cases: dict, evidence, judges: dict | None = None) -> Verdict:
+    """The verdict of one graded cell (by ``judges``, default this lab's); unreadable evidence fails, it never
+    crashes the grader."""
     try:
-        measured = JUDGES[grade_id](cases, evidence)
+        measured = (JUDGES if judges is None else judges)[grade_id](cases, evidence)
     except Fail as exc:
         return Verdict(grade_id, False, str(exc))
     except Exception as exc:  # noqa: BLE001 - malformed evidence must score zero, not crash

@@ -99,10 +99,11 @@ def apply_edits(source: str, old: str, new: str, where: str) -> str:
     return source.replace(old, new)
 
 
-def make_submission(mutant: Mutant | None = None) -> nbformat.NotebookNode:
-    """The release notebook with its solution cells filled in as ``mutant`` says."""
-    release = nbformat.read(RELEASE, as_version=4)
-    reference = _cells_by_id(nbformat.read(SOURCE, as_version=4))
+def make_submission(mutant: Mutant | None = None, *, source: Path = SOURCE,
+                    release: Path = RELEASE) -> nbformat.NotebookNode:
+    """The ``release`` notebook with its solution cells filled in from ``source`` as ``mutant`` says."""
+    release = nbformat.read(release, as_version=4)
+    reference = _cells_by_id(nbformat.read(source, as_version=4))
     submission = copy.deepcopy(release)
     for grade_id, cell in _cells_by_id(submission).items():
         if not cell.metadata["nbgrader"].get("solution"):
@@ -117,13 +118,13 @@ def make_submission(mutant: Mutant | None = None) -> nbformat.NotebookNode:
     return submission
 
 
-def write_submission(mutant: Mutant | None, path: Path) -> Path:
-    """Write ``make_submission(mutant)`` to ``path`` and return it."""
+def write_submission(mutant: Mutant | None, path: Path, **notebooks: Path) -> Path:
+    """Write ``make_submission(mutant, **notebooks)`` to ``path`` and return it."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    nbformat.write(make_submission(mutant), path)
+    nbformat.write(make_submission(mutant, **notebooks), path)
     return path
 
 
-def expected_scores(mutant: Mutant) -> dict[str, float]:
+def expected_scores(mutant: Mutant, criteria: dict[str, int] = CRITERIA) -> dict[str, float]:
     """Per-criterion autograded points that ``mutant`` must earn."""
-    return {name: points - mutant.loses.get(name, 0.0) for name, points in CRITERIA.items()}
+    return {name: points - mutant.loses.get(name, 0.0) for name, points in criteria.items()}
