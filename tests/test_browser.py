@@ -16,6 +16,7 @@ import sys
 from collections.abc import Iterator
 from contextlib import ExitStack
 from pathlib import Path
+from typing import NamedTuple
 
 import nbformat
 import pytest
@@ -168,12 +169,34 @@ def test_blank_release_shows_each_self_check_failing_with_a_short_message(studen
 # ---------------------------------------------------------------- formgrader
 
 
+class GradedClass(NamedTuple):
+    """A class graded by ``python -m autograder grade``: its submissions, grade output and course."""
+
+    submissions: Path
+    out: Path
+    root: Path
+
+    def grade(self, *options: str) -> None:
+        """Run the grade command on this class (again), e.g. with ``--force``."""
+        proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01",
+                               "--submissions", str(self.submissions), "--out", str(self.out),
+                               "--course", str(self.root), "--workers", "2", *options],
+                              cwd=REPO, capture_output=True, text=True, timeout=1200)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+
+    def grades_csv(self) -> dict[str, dict[str, str]]:
+        """``OUT/grades.csv`` as student id -> row."""
+        with (self.out / "grades.csv").open(newline="", encoding="utf-8") as f:
+            return {row["student_id"]: row for row in csv.DictReader(f)}
+
+
 @pytest.fixture(scope="module")
-def graded_class(tmp_path_factory) -> tuple[Path, Path]:
-    """(course root, grade output) after ``python -m autograder grade`` of two demo students.
+def graded_class(tmp_path_factory) -> GradedClass:
+    """Two demo students graded by ``python -m autograder grade``, which also suggests their Code Quality.
 
     Like a real class, the students run their notebooks before handing them in, so that their
-    feedback can show their own frames.
+    feedback can show their own frames. The course sits below JupyterLab's root, as formgrader
+    needs.
     """
     from autograder.__main__ import run_like_a_student
 
@@ -183,13 +206,9 @@ def graded_class(tmp_path_factory) -> tuple[Path, Path]:
     for student in GRADED:
         ran = run_like_a_student(nbformat.read(SUBMISSIONS / f"{student}.ipynb", as_version=4))
         nbformat.write(ran, submissions / f"{student}.ipynb")
-    site = base / "site"  # JupyterLab's root; the course must sit below it for formgrader
-    root, out = site / "course", base / "out"
-    proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions", str(submissions),
-                           "--out", str(out), "--course", str(root), "--workers", "2"],
-                          cwd=REPO, capture_output=True, text=True, timeout=1200)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return root, out
+    graded = GradedClass(submissions, base / "out", base / "site" / "course")
+    graded.grade()
+    return graded
 
 
 def _quality_grade(root: Path, student: str) -> tuple[float | None, str | None, str]:
@@ -221,13 +240,15 @@ def _offline_mathjax(message: str) -> bool:
 
 
 def test_formgrader_shows_code_quality_and_saves_a_manual_score(graded_class, tmp_path, artifacts):
-    """In formgrader, does Code Quality show its current (suggested) score and a typed score reach the exports?"""
+    """In formgrader, does Code Quality show the suggested score, and does a typed score reach every export?"""
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
 
-    root, _ = graded_class
+    root = graded_class.root
     student = "bob_top_grasp_only"
     before, comment, submission_id = _quality_grade(root, student)
+    assert before is not None and comment, "the grade command should write a suggested Code Quality with a comment"
+    assert float(graded_class.grades_csv()[student]["quality"]) == before
     new_score = 7.0 if before != 7.0 else 6.0
     with jupyter_lab(root.parent, tmp_path / "lab-state", cwd=REPO, env={"GRASPLAB_COURSE_ROOT": str(root)}) as lab, \
             chromium(tmp_path / "chromium-profile", height=1100) as driver:
@@ -243,12 +264,8 @@ def test_formgrader_shows_code_quality_and_saves_a_manual_score(graded_class, tm
         box = driver.find_element(By.ID, QUALITY)
         driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", box)
         shown = box.get_attribute("value")
-        if before is None:
-            assert shown == "", f"an ungraded Code Quality cell shows {shown!r}"
-        else:  # a suggested score was written into the gradebook: formgrader shows it and its comment
-            assert float(shown) == before, f"formgrader shows {shown!r}, the gradebook holds {before}"
-            if comment:
-                assert driver.find_element(By.ID, f"{QUALITY}-comment").get_attribute("value") == comment
+        assert shown and float(shown) == before, f"formgrader shows {shown!r}, the gradebook holds {before}"
+        assert driver.find_element(By.ID, f"{QUALITY}-comment").get_attribute("value") == comment
         save_png(driver.get_screenshot_as_png(), artifacts / "formgrader-before.png")
 
         box.click()
@@ -267,14 +284,18 @@ def test_formgrader_shows_code_quality_and_saves_a_manual_score(graded_class, tm
     exported = _exported(root, tmp_path / "export.csv")
     assert float(exported[student]["score"]) == 20 + new_score
     assert float(exported["alice_perfect"]["score"]) == 90 + (_quality_grade(root, "alice_perfect")[0] or 0)
+    # A regrade keeps the instructor's score and writes it to the grade command's grades.csv.
+    graded_class.grade("--force")
+    assert _quality_grade(root, student)[0] == new_score
+    row = graded_class.grades_csv()[student]
+    assert float(row["quality"]) == new_score and float(row["total"]) == 20 + new_score, row
 
 
 def test_feedback_page_renders_in_chromium(graded_class, tmp_path, artifacts):
     """Opened in Chromium, does a student's feedback page show their points and their grasp frames?"""
     from selenium.webdriver.common.by import By
 
-    _, out = graded_class
-    page = out / "feedback" / "bob_top_grasp_only.html"
+    page = graded_class.out / "feedback" / "bob_top_grasp_only.html"
     with chromium(tmp_path / "chromium-profile", width=1100, height=1000) as driver:
         driver.get(page.as_uri())
         body = wait_for(lambda: driver.find_element(By.TAG_NAME, "body").text, timeout=60, what="the feedback page")
