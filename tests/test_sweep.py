@@ -127,3 +127,15 @@ def test_the_sweep_is_off_while_nbgrader_runs(monkeypatch):
     monkeypatch.delenv("NBGRADER_EXECUTION")
     monkeypatch.setenv("GRASPLAB_SWEEP", "off")
     assert not sweep.sweep_enabled()
+
+
+def test_the_plot_draws_groups_that_never_fail():
+    """Does plot_sweep draw a group with a 100 % rate (its interval touching 1) without complaint?"""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    results = [sweep.TrialResult("top", "box", 0.9, True, "", 0.1)] * 20 + [
+        sweep.TrialResult("+x", "capsule", 0.4, False, "slipped", 0.0)]
+    figure = sweep.plot_sweep(results)
+    assert len(figure.axes) == 3 and [t.get_text() for t in figure.axes[0].get_xticklabels()] == [
+        "top\n(n=20)", "+x\n(n=1)"]

@@ -193,7 +193,7 @@ def wilson_interval(successes: int, trials: int) -> tuple[float, float]:
     denominator = 1 + Z95**2 / trials
     centre = (p + Z95**2 / (2 * trials)) / denominator
     half = Z95 * np.sqrt(p * (1 - p) / trials + Z95**2 / (4 * trials**2)) / denominator
-    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+    return float(max(0.0, centre - half)), float(min(1.0, max(p, centre + half)))
 
 
 def success_rates(results: Sequence[TrialResult], by: str) -> list[GroupRate]:
@@ -227,7 +227,7 @@ def plot_sweep(results: Sequence[TrialResult]):
         rates = success_rates(results, by)
         x = np.arange(len(rates))
         ax.bar(x, [r.rate for r in rates], color="tab:blue", alpha=0.8)
-        spread = [[r.rate - r.low for r in rates], [r.high - r.rate for r in rates]]
+        spread = [[max(0.0, r.rate - r.low) for r in rates], [max(0.0, r.high - r.rate) for r in rates]]
         ax.errorbar(x, [r.rate for r in rates], yerr=spread, fmt="none", ecolor="black", capsize=4)
         ax.set_xticks(x, [f"{r.group}\n(n={r.trials})" for r in rates])
         ax.set_ylim(0, 1.05)
