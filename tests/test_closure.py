@@ -8,9 +8,9 @@ import pytest
 from scipy.stats import spearmanr
 
 from autograder.closure import grasp_closure, held, slip_force
-from autograder.reference_ext import closure, contact_wrenches, friction_cone
+from autograder.reference_ext import closure, contact_wrenches, friction_cone, grasp_contacts
 from grasplab.grasps import Contact
-from grasplab.variants import SceneVariant
+from grasplab.variants import SceneVariant, sample_variant
 
 A, B, MU, L = 0.03, 0.01, 0.5, 0.05  # half-width across the jaw, contact offset along y, friction, length
 
@@ -86,3 +86,16 @@ def test_epsilon_ranks_grasps_like_the_force_they_withstand():
         slip.append(slip_force(model, data))
     rho = spearmanr(eps, slip).statistic
     assert rho >= 0.7, (rho, eps, slip)
+
+
+@pytest.mark.parametrize("shape", ["box", "cylinder", "capsule"])
+def test_closure_of_every_shape_held_in_the_jaw(shape):
+    """Held by the reference, does each shape give contacts pushed from both pads and a consistent verdict?"""
+    variant = sample_variant(np.random.default_rng(5), shapes=(shape,))
+    model, data = held(variant, grip=20.0)
+    body = model.body("target_object").id
+    normals = np.array([c.normal for c in grasp_contacts(model, data, body)])
+    assert len(normals) >= 2 and normals[:, 0].max() > 0.5 and normals[:, 0].min() < -0.5  # from both sides
+    result = grasp_closure(model, data, body)
+    assert result.rank >= 5 and result.force_closure == (result.epsilon > 0)
+    assert result.force_closure or result.reason
