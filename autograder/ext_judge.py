@@ -48,12 +48,13 @@ def _describe(v) -> str:
 # -- Grasp synthesis -------------------------------------------------------------------------
 
 
-def _candidate_problem(v, g) -> str:
-    """What is wrong with candidate ``g`` of object ``v`` ('' if nothing)."""
+def _candidate_problem(v, g, model=None) -> str:
+    """What is wrong with candidate ``g`` of object ``v`` (whose scene is ``model``), or '' if nothing."""
+    model = build_variant(v) if model is None else model
     for name, pose in (("pre_grasp", g.pre_grasp), ("grasp", g.grasp)):
         if abs(np.linalg.norm(pose[3:]) - 1.0) > 1e-3:
             return f"its {name} quaternion has norm {np.linalg.norm(pose[3:]):.3f}, not 1"
-        if arm_targets(build_variant(v), pose).roll_residual > 1e-3:
+        if arm_targets(model, pose).roll_residual > 1e-3:
             return f"its {name} orientation needs a wrist roll the gantry does not have"
     rot = quat_to_mat(g.grasp[3:])
     approach, jaw = rot[:, 2], rot[:, 0]
@@ -111,8 +112,9 @@ def synthesis_candidates(cases, evidence) -> dict:
             grasps = [synthesis.as_grasp(g) for g in value]
         except ValueError as exc:
             raise Fail(f"generate_candidates for {_describe(v)}: {exc}") from exc
+        model = build_variant(v)
         for i, g in enumerate(grasps):
-            problem = _candidate_problem(v, g)
+            problem = _candidate_problem(v, g, model)
             if problem:
                 raise Fail(f"candidate {i} ({g.approach}) of {_describe(v)}: {problem}")
         top = [g for g in grasps if g.approach == "top"]
