@@ -12,11 +12,11 @@ from __future__ import annotations
 from autograder import harness, judge, reference
 from autograder.casegen import make_cases
 
-_EVIDENCE: dict[tuple[str, int], dict] = {}
+_EVIDENCE: dict[tuple[str, object], dict] = {}  # keyed by the function itself, so that it stays alive
 
 
 def _evidence(kind: str, fn) -> dict:
-    key = (kind, id(fn))
+    key = (kind, fn)
     if key not in _EVIDENCE:
         cases = make_cases()
         if kind == "pick":

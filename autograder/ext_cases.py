@@ -31,9 +31,19 @@ def _grasp_dict(grasp) -> dict:
 
 
 def _synthesis_objects(rng) -> list[dict]:
-    """Six objects of every shape; the first box is low (under 5 cm), so a deep top grasp would hit the table."""
-    objects = [synthesis.sample_object(rng, shape) for shape in ("box", "cylinder", "capsule", "box", None, None)]
-    objects[0] = replace(objects[0], half_size=(*objects[0].half_size[:2], float(rng.uniform(0.02, 0.023))))
+    """Six objects of every shape that the reference's top-ranked grasp lifts; the first box is low (under
+    5 cm), so a deep top grasp would hit the table."""
+    objects = []
+    for i, shape in enumerate(("box", "cylinder", "capsule", "box", None, None)):
+        while True:
+            v = synthesis.sample_object(rng, shape)
+            if i == 0:
+                v = replace(v, half_size=(*v.half_size[:2], float(rng.uniform(0.02, 0.023))))
+            ranked = reference_ext.rank_grasps(build_variant(v), synthesis.candidates_of(v), v.position,
+                                               np.array(v.half_size), v.yaw, v.shape)
+            if ranked and synthesis.try_grasp(v, ranked[0]).lifted:
+                break
+        objects.append(v)
     return [variant_dict(v) for v in objects]
 
 
@@ -135,13 +145,20 @@ def _pick_case(variant: SceneVariant) -> dict:
 
 
 def _reactive_cases(rng) -> dict:
-    slippery = []
+    """Slippery boxes the open-loop pick drops and the reference's reactive pick holds; rough boxes the reference
+    holds with no finger above 33 N (the judge allows 36 N)."""
+    slippery, grippy = [], []
     while len(slippery) < 3:
         variant = reactive.sample_slippery(rng)
-        if not reactive.pick_trial(variant, reference.execute_pick):  # the open-loop pick drops it
+        if (not reactive.pick_trial(variant, reference.execute_pick)
+                and reactive.pick_trial(variant, reference_ext.reactive_pick)):
             slippery.append(_pick_case(variant))
-    return {"slip": _slip_states(rng), "holds": slippery,
-            "gentle": [_pick_case(reactive.sample_grippy(rng)) for _ in range(2)]}
+    while len(grippy) < 2:
+        variant = reactive.sample_grippy(rng)
+        held, peak = reactive.grip_trial(variant, reference_ext.reactive_pick)
+        if held and peak <= reactive.GRIP_GENTLE - 3.0:
+            grippy.append(_pick_case(variant))
+    return {"slip": _slip_states(rng), "holds": slippery, "gentle": grippy}
 
 
 @lru_cache(maxsize=4)

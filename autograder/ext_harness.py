@@ -54,12 +54,14 @@ def record_synthesis_ranking(rank_grasps, cases: dict) -> dict:
 
 
 def record_perception(estimate_object_pose, cases: dict) -> dict:
-    """estimate_object_pose on the top camera's images of each hidden box."""
+    """estimate_object_pose on the top camera's images of each hidden box, with a decoy model and data."""
     outputs = []
     for obj in cases["perception"]:
-        view = perception.observe(variant_from({"variant": obj}))
-        outputs.append(call(estimate_object_pose, view.model, view.data, view.depth, view.segmentation,
-                            perception.CAMERA, view.model.geom("target_object_geom").id))
+        variant = variant_from({"variant": obj})
+        view = perception.observe(variant)
+        model, data = perception.decoy(variant)
+        outputs.append(call(estimate_object_pose, model, data, view.depth, view.segmentation,
+                            perception.CAMERA, model.geom("target_object_geom").id))
     return {"outputs": outputs}
 
 

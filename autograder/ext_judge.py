@@ -25,6 +25,8 @@ SIZE_TOL = 0.003  # m, perception
 ALIGN_COS = np.cos(np.radians(2.0))  # approach axes within 2 degrees
 OFFSET_TOL = 0.005  # m, a candidate's grasp point off the approach line through the object
 RANKING_MIN = 5  # of the 6 hidden objects, the top-ranked grasp must lift
+YAW_SPREAD_DEG = 20.0  # top grasps' jaw directions this far apart count as different
+HEIGHT_SPREAD = 0.01  # m, top grasps' heights this far apart count as different
 NUM_TOL = 1e-6  # relative tolerance of the closure and slip-speed numbers
 SIDE_DIRECTIONS = {"+x": (1.0, 0.0), "-x": (-1.0, 0.0), "+y": (0.0, 1.0), "-y": (0.0, -1.0)}
 
@@ -37,7 +39,8 @@ def _outputs(evidence, n: int, what: str) -> list:
 
 
 def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    """A finite int or float (bool, NaN and infinities are not numbers here)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and bool(np.isfinite(value))
 
 
 def _describe(v) -> str:
@@ -101,6 +104,18 @@ def _candidate_problem(v, g, model=None) -> str:
     return ""
 
 
+def _spread_count(values: list[float], gap: float, period: float | None = None) -> int:
+    """How many groups ``values`` form, neighbours closer than ``gap`` joining one (on a circle of ``period``)."""
+    if not values:
+        return 0
+    v = np.sort(np.asarray(values, dtype=float))
+    gaps = np.diff(v)
+    if period is not None:
+        gaps = np.append(gaps, v[0] + period - v[-1])
+        return max(1, int(np.sum(gaps >= gap)))
+    return 1 + int(np.sum(gaps >= gap))
+
+
 def synthesis_candidates(cases, evidence) -> dict:
     counts = []
     for obj, record in zip(cases["synthesis"], _outputs(evidence, len(cases["synthesis"]), "candidate"), strict=True):
@@ -118,12 +133,14 @@ def synthesis_candidates(cases, evidence) -> dict:
             if problem:
                 raise Fail(f"candidate {i} ({g.approach}) of {_describe(v)}: {problem}")
         top = [g for g in grasps if g.approach == "top"]
-        yaws = {round(float(np.degrees(np.arctan2(*quat_to_mat(g.grasp[3:])[1::-1, 0])) % 180) / 5) % 36 for g in top}
-        heights = {round(float(g.grasp[2]) / 0.005) for g in top}
+        yaws = _spread_count([float(np.degrees(np.arctan2(*quat_to_mat(g.grasp[3:])[1::-1, 0]))) % 180 for g in top],
+                             YAW_SPREAD_DEG, period=180.0)
+        heights = _spread_count([float(g.grasp[2]) for g in top], HEIGHT_SPREAD)
         sides = {g.approach for g in grasps} - {"top"}
-        if len(yaws) < 2 or len(heights) < 2:
-            raise Fail(f"for {_describe(v)} the top grasps use {len(yaws)} jaw direction(s) and {len(heights)} "
-                       "height(s); make at least 2 of each")
+        if yaws < 2 or heights < 2:
+            raise Fail(f"for {_describe(v)} the top grasps use {yaws} jaw direction(s) at least "
+                       f"{YAW_SPREAD_DEG:.0f} deg apart and {heights} height(s) at least {100 * HEIGHT_SPREAD:.0f} cm "
+                       "apart; make at least 2 of each")
         if sides != set(SIDE_DIRECTIONS):
             raise Fail(f"for {_describe(v)} there are side grasps from {sorted(sides)}; make one from each of "
                        "+x, -x, +y and -y")
@@ -161,7 +178,12 @@ def synthesis_ranking(cases, evidence) -> dict:
         except ValueError as exc:
             raise Fail(f"rank_grasps for {_describe(v)}: {exc}") from exc
         model = build_variant(v)
+        given = synthesis.candidates_of(v)
         for i, g in enumerate(ranked):
+            if not any(np.allclose(g.grasp, c.grasp) and np.allclose(g.pre_grasp, c.pre_grasp)
+                       and abs(g.width - c.width) < 1e-9 for c in given):
+                raise Fail(f"rank_grasps returned a grasp for {_describe(v)} (#{i}, {g.approach}) that is not one of "
+                           "the candidates it was given: it must rank them, not make new ones")
             reason = synthesis.infeasible_because(model, g)
             if reason:
                 raise Fail(f"rank_grasps kept an infeasible grasp for {_describe(v)} (#{i}, {g.approach}): {reason}")
@@ -291,26 +313,28 @@ def closure_wrenches(cases, evidence) -> dict:
     return {}
 
 
-def _closure_value(record) -> tuple[bool, float, str]:
+def _closure_value(record) -> tuple[bool, float, int, str]:
     value = value_of(record, "closure")
     if not isinstance(value, list) or len(value) != 4:
         raise Fail("closure must return a Closure(force_closure, epsilon, rank, reason)")
-    force_closure, epsilon, _, reason = value
-    if not isinstance(force_closure, bool) or not _is_number(epsilon) or not isinstance(reason, str):
-        raise Fail("closure must return force_closure as a bool, epsilon as a float and reason as a str")
-    return force_closure, float(epsilon), reason
+    force_closure, epsilon, rank, reason = value
+    if not (isinstance(force_closure, bool) and _is_number(epsilon) and isinstance(rank, int)
+            and not isinstance(rank, bool) and isinstance(reason, str)):
+        raise Fail("closure must return force_closure as a bool, epsilon as a finite float, rank as an int and "
+                   "reason as a str")
+    return force_closure, float(epsilon), rank, reason
 
 
 def closure_epsilon(cases, evidence) -> dict:
     sets = cases["closure"]["epsilon"]
     measured = []
     for i, (w, record) in enumerate(zip(sets, _outputs(evidence, len(sets), "closure"), strict=True)):
-        force_closure, epsilon, _ = _closure_value(record)
+        force_closure, epsilon, _, _ = _closure_value(record)
         want = reference_ext.closure(np.array(w, dtype=float))
         if force_closure != want.force_closure:
             raise Fail(f"hidden wrench set {i} ({len(w)} wrenches): force_closure is {want.force_closure}, you said "
                        f"{force_closure}" + (f" ({want.reason})" if want.reason else ""))
-        if abs(epsilon - want.epsilon) > NUM_TOL * max(1.0, want.epsilon):
+        if not abs(epsilon - want.epsilon) <= NUM_TOL * max(1.0, want.epsilon):
             raise Fail(f"hidden wrench set {i}: epsilon is {want.epsilon:.6f}, you said {epsilon:.6f}: it is the "
                        "smallest distance from the origin to a facet of the hull")
         measured.append(epsilon)
@@ -320,13 +344,16 @@ def closure_epsilon(cases, evidence) -> dict:
 def closure_degenerate(cases, evidence) -> dict:
     sets = cases["closure"]["degenerate"]
     names = ("a two-finger pinch", "no contacts at all", "a single contact", "wrenches with no torque about z")
-    for name, record in zip(names, _outputs(evidence, len(sets), "degenerate closure"), strict=True):
+    for name, w, record in zip(names, sets, _outputs(evidence, len(sets), "degenerate closure"), strict=True):
         if isinstance(record, dict) and record.get("ok") is False:
             raise Fail(f"closure raised {record.get('error')} on {name}; return Closure(False, 0.0, rank, reason)")
-        force_closure, epsilon, reason = _closure_value(record)
+        force_closure, epsilon, rank, reason = _closure_value(record)
+        want = reference_ext.closure(np.array(w, dtype=float).reshape(-1, 6)).rank
         if force_closure or epsilon != 0.0 or not reason.strip():
             raise Fail(f"on {name} closure must say (False, 0.0, rank, a reason); it said "
-                       f"({force_closure}, {epsilon}, ..., {reason!r})")
+                       f"({force_closure}, {epsilon}, {rank}, {reason!r})")
+        if rank != want:
+            raise Fail(f"on {name} the wrenches span {want} of the 6 dimensions; closure said rank {rank}")
     return {}
 
 
@@ -341,24 +368,24 @@ def closure_contacts(cases, evidence) -> dict:
             n = len(value) if isinstance(value, list) else value
             raise Fail(f"{what} has {len(want)} contacts with the gripper; grasp_contacts gave {n} "
                        "(the table's contacts do not count)")
-        left = list(range(len(value)))
+        try:
+            got = [Contact(*[np.asarray(x, dtype=float).reshape(3) for x in v[:2]], float(v[2])) for v in value]
+        except (TypeError, ValueError, IndexError) as exc:
+            raise Fail("grasp_contacts must return a list of Contact(position (3,), normal (3,), mu)") from exc
+        left = list(range(len(got)))
         for c in want:
-            match = None
-            for j in left:
-                try:
-                    got = Contact(*[np.asarray(x, dtype=float) for x in value[j][:2]], float(value[j][2]))
-                except (TypeError, ValueError, IndexError) as exc:
-                    raise Fail("grasp_contacts must return a list of Contact(position, normal, mu)") from exc
-                if np.abs(got.position - c.position).max() < 1e-6 and abs(got.mu - c.mu) < 1e-9:
-                    match = j
-                    if got.normal @ c.normal < 1 - 1e-6:
-                        raise Fail(f"the contact at {np.round(c.position, 4).tolist()} of {what} has the normal "
-                                   f"{np.round(got.normal, 3).tolist()}; pointing into the object it is "
-                                   f"{np.round(c.normal, 3).tolist()}")
-                    break
+            match = next((j for j in left if np.abs(got[j].position - c.position).max() < 1e-6), None)
             if match is None:
-                raise Fail(f"{what} touches the gripper at {np.round(c.position, 4).tolist()} (mu {c.mu:.2f}); "
-                           "grasp_contacts has no contact there")
+                raise Fail(f"{what} touches the gripper at {np.round(c.position, 4).tolist()}; grasp_contacts has "
+                           "no contact there")
+            g = got[match]
+            if not np.linalg.norm(g.normal - c.normal) < 1e-6:
+                raise Fail(f"the contact at {np.round(c.position, 4).tolist()} of {what} has the normal "
+                           f"{np.round(g.normal, 3).tolist()}; the unit normal pointing into the object is "
+                           f"{np.round(c.normal, 3).tolist()}")
+            if not abs(g.mu - c.mu) < 1e-9:
+                raise Fail(f"the contact at {np.round(c.position, 4).tolist()} of {what} has mu {g.mu:.3f}; "
+                           f"MuJoCo's contact.friction[0] there is {c.mu:.3f}")
             left.remove(match)
     return {}
 
@@ -372,7 +399,7 @@ def reactive_slip(cases, evidence) -> dict:
         model, data = scene(case)
         want = reference_ext.slip_speed(model, data, model.body("target_object").id)
         got = value_of(record, "slip_speed")
-        if not _is_number(got) or abs(got - want) > 1e-9 + NUM_TOL * want:
+        if not _is_number(got) or not abs(got - want) <= 1e-9 + NUM_TOL * want:
             raise Fail(f"in a hidden moving state the object moves at {want:.5f} m/s relative to gripper_base; "
                        f"slip_speed said {got!r}")
     return {}

@@ -42,6 +42,12 @@ MUTANTS = (
     Mutant("full_sizes", "full extents instead of half-sizes", {"perception": 8},
            (("perception_solution", "np.array([half_xy[0], half_xy[1], half_z])",
              "2 * np.array([half_xy[0], half_xy[1], half_z])"),)),
+    Mutant("reads_the_model", "the pose and size are read from the model, not from the images", {"perception": 25},
+           (("perception_solution", "    mask = segmentation == geom_id\n",
+             "    rot = data.geom_xmat[geom_id]\n"
+             "    return (data.geom_xpos[geom_id].copy(), float(np.arctan2(rot[3], rot[0])),\n"
+             "            model.geom_size[geom_id].copy())\n"
+             "    mask = segmentation == geom_id\n"),)),
     Mutant("outward_normals", "contact normals point out of the object", {"closure": 5},
            (("closure_solution", "        if b1 == object_body_id:\n            normal = -normal\n",
              "        if b2 == object_body_id:\n            normal = -normal\n"),)),

@@ -8,6 +8,7 @@ and so is a box turned by pi/2 with its x and y half-sizes swapped.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import NamedTuple
 
 import mujoco
@@ -55,14 +56,30 @@ def observe(variant: SceneVariant) -> View:
         return View(model, data, renderer.depth(data), renderer.segmentation(data))
 
 
+def decoy(variant: SceneVariant) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """A scene with the same camera, table and parked gripper, but another box elsewhere.
+
+    The student's estimate gets this model and data with the true scene's images, so reading the
+    object's pose or size from the model (instead of the images) gives a wrong answer.
+    """
+    other = replace(variant, xy=(0.25, -0.3), half_size=(0.05, 0.045, 0.015), yaw=variant.yaw + 1.0)
+    model = build_variant(other)
+    data = mujoco.MjData(model)
+    for joint, value in zip(("gantry_x_joint", "gantry_y_joint"), PARKED, strict=True):
+        data.qpos[model.jnt_qposadr[model.joint(joint).id]] = value
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
 def pose_errors(variant: SceneVariant, position: np.ndarray, yaw: float, half_size: np.ndarray) -> PoseErrors:
-    """Errors of an estimate of ``variant``'s box, matching its axes either way round."""
+    """Errors of an estimate of ``variant``'s box; its axes are matched by its yaw, so either reading counts."""
     position = np.asarray(position, dtype=float).reshape(3)
     half_size = np.asarray(half_size, dtype=float).reshape(3)
-    best = None
+    # The estimate's yaw says which of its axes is the box's x: take the reading of the box (as it is, or
+    # turned by 90 degrees with x and y swapped) that its yaw is nearer to, then compare the sizes that way.
+    readings = []
     for turn, order in ((0.0, [0, 1, 2]), (np.pi / 2, [1, 0, 2])):
         yaw_error = abs((float(yaw) + turn - variant.yaw + np.pi / 2) % np.pi - np.pi / 2)
-        size_error = float(np.abs(half_size[order] - np.array(variant.half_size)).max())
-        if best is None or (size_error, yaw_error) < best:
-            best = (size_error, yaw_error)
-    return PoseErrors(float(np.linalg.norm(position - variant.position)), best[1], best[0])
+        readings.append((yaw_error, float(np.abs(half_size[order] - np.array(variant.half_size)).max())))
+    yaw_error, size_error = min(readings)
+    return PoseErrors(float(np.linalg.norm(position - variant.position)), yaw_error, size_error)

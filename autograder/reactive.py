@@ -22,6 +22,7 @@ SLIPPERY_FRICTION = (0.3, 0.5)
 MASS_PER_MU = (7.0, 9.0)  # kg per unit of friction
 GRIPPY_FRICTION = (0.8, 1.1)
 GRIPPY_MASS = (0.1, 0.4)  # kg
+GRIP_GENTLE = 36.0  # N: a finger pushing harder than this on an object that never slips has not been gentle
 
 
 def sample_slippery(rng: np.random.Generator) -> SceneVariant:
@@ -39,13 +40,28 @@ def sample_grippy(rng: np.random.Generator) -> SceneVariant:
 def pick_trial(variant: SceneVariant, pick) -> bool:
     """Whether ``pick(controller, pre_grasp, grasp)`` with the reference controller and top grasp, then a
     1 s hold, leaves the object at least 5 cm above its start."""
+    return grip_trial(variant, pick)[0]
+
+
+def grip_trial(variant: SceneVariant, pick) -> tuple[bool, float]:
+    """:func:`pick_trial`, and the largest force (N) either finger's actuator made in any step of it."""
     model = build_variant(variant)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     pre, grasp, _ = reference.generate_top_grasp(variant.position, np.array(variant.half_size))
-    with contextlib.redirect_stdout(io.StringIO()):
-        pick(reference.GripperController(model, data), pre, grasp)
-    mujoco.mj_step(model, data, nstep=int(round(1.0 / model.opt.timestep)))
-    return bool(data.body("target_object").xpos[2] > variant.position[2] + 0.05)
+    controller = reference.GripperController(model, data)
+    peak = [0.0]
 
-GRIP_GENTLE = 36.0  # N: a finger pushing harder than this on an object that never slips has not been gentle
+    def watch(m, d) -> None:
+        if d._address == data._address:
+            peak[0] = max(peak[0], float(np.abs(d.actuator_force[controller.finger_actuator_ids]).max()))
+
+    previous = mujoco.get_mjcb_control()
+    mujoco.set_mjcb_control(watch)
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            pick(controller, pre, grasp)
+        mujoco.mj_step(model, data, nstep=int(round(1.0 / model.opt.timestep)))
+    finally:
+        mujoco.set_mjcb_control(previous)
+    return bool(data.body("target_object").xpos[2] > variant.position[2] + 0.05), peak[0]

@@ -347,7 +347,7 @@ def grasp_contacts(model, data, object_body_id):
         if object_body_id not in (b1, b2):
             continue
         other = b2 if b1 == object_body_id else b1
-        if model.body_rootid[other] == 0:  # the table and anything else fixed to the world
+        if model.body_weldid[other] == 0:  # the table and anything else welded to the world
             continue
         normal = np.array(con.frame[:3])  # points from geom1 to geom2
         if b1 == object_body_id:

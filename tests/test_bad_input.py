@@ -181,7 +181,10 @@ def test_bad_input_gets_a_clear_row(graded, case):
     assert words in row["message"], row["message"]
     want = scores or dict.fromkeys(CRITERIA, 0)
     assert {c: float(row[c]) for c in CRITERIA} == want, row
-    assert row["quality"] == "" or 0 <= float(row["quality"]) <= 10
+    if status == "invalid":  # nothing could be read, so nothing could be measured
+        assert float(row["quality"]) == 0.0, row
+    else:
+        assert 0.0 < float(row["quality"]) <= 10.0, row
 
 
 def test_notes_explain_duplicates_and_deletions(graded):

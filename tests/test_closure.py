@@ -88,14 +88,25 @@ def test_epsilon_ranks_grasps_like_the_force_they_withstand():
     assert rho >= 0.7, (rho, eps, slip)
 
 
-@pytest.mark.parametrize("shape", ["box", "cylinder", "capsule"])
-def test_closure_of_every_shape_held_in_the_jaw(shape):
-    """Held by the reference, does each shape give contacts pushed from both pads and a consistent verdict?"""
-    variant = sample_variant(np.random.default_rng(5), shapes=(shape,))
-    model, data = held(variant, grip=20.0)
-    body = model.body("target_object").id
-    normals = np.array([c.normal for c in grasp_contacts(model, data, body)])
-    assert len(normals) >= 2 and normals[:, 0].max() > 0.5 and normals[:, 0].min() < -0.5  # from both sides
-    result = grasp_closure(model, data, body)
-    assert result.rank >= 5 and result.force_closure == (result.epsilon > 0)
-    assert result.force_closure or result.reason
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_flat_pads_hold_faces_better_than_lines_and_lines_better_than_points(seed):
+    """Held by the reference with 20 N, are a box (face contacts), a cylinder (lines) and a capsule (points on
+    its cap) each force closure from MuJoCo's contacts on both pads, with epsilon falling in that order?"""
+    eps = {}
+    for shape in ("box", "cylinder", "capsule"):
+        variant = sample_variant(np.random.default_rng(seed), shapes=(shape,))
+        model, data = held(variant, grip=20.0)
+        body = model.body("target_object").id
+        normals = np.array([c.normal for c in grasp_contacts(model, data, body)])
+        assert normals[:, 0].max() > 0.5 and normals[:, 0].min() < -0.5  # pushed from both sides
+        result = grasp_closure(model, data, body)
+        assert result.force_closure and result.rank == 6, (shape, result)
+        eps[shape] = result.epsilon
+    assert eps["box"] > eps["cylinder"] > eps["capsule"] > 0, eps
+
+
+def test_a_capsule_touched_at_three_points_is_degenerate():
+    """When the pads touch a capsule's cap at only 3 points, is the grasp reported as rank 5, not closure, with why?"""
+    model, data = held(sample_variant(np.random.default_rng(0), shapes=("capsule",)), grip=20.0)
+    result = grasp_closure(model, data, model.body("target_object").id)
+    assert (result.force_closure, result.epsilon, result.rank) == (False, 0.0, 5) and "span only 5" in result.reason

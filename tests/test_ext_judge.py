@@ -8,14 +8,41 @@ import pytest
 
 from autograder import ext_checks, ext_harness, ext_judge, reference, reference_ext
 from autograder.ext_cases import make_cases
+from autograder.judge import Fail
 
-REFERENCE = {"synthesis_candidates": reference_ext.generate_candidates, "synthesis_feasible": reference_ext.is_feasible,
-             "synthesis_ranking": reference_ext.rank_grasps, "perception_position": reference_ext.estimate_object_pose,
-             "closure_contacts": reference_ext.grasp_contacts, "closure_cone": reference_ext.friction_cone,
-             "closure_wrenches": reference_ext.contact_wrenches, "closure_epsilon": reference_ext.closure,
-             "reactive_slip": reference_ext.slip_speed, "reactive_holds": reference_ext.reactive_pick}
-GARBAGE = (None, 3, "x", [], {}, {"outputs": None}, {"outputs": [{"ok": True, "value": "nonsense"}] * 40},
-           {"traces": [{"initial": [], "ctrl": [], "checkpoints": []}] * 3})
+FUNCTIONS = {"synthesis": {"candidates": reference_ext.generate_candidates, "feasible": reference_ext.is_feasible,
+                           "ranking": reference_ext.rank_grasps},
+             "closure": {"contacts": reference_ext.grasp_contacts, "cone": reference_ext.friction_cone,
+                         "wrenches": reference_ext.contact_wrenches}}
+
+
+def _reference_evidence(grade_id: str, cases: dict) -> dict:
+    """What the reference's code records for ``grade_id`` on ``cases``."""
+    part, what = grade_id.split("_", 1)
+    if part == "perception":
+        return ext_harness.record_perception(reference_ext.estimate_object_pose, cases)
+    if grade_id in ("closure_epsilon", "closure_degenerate"):
+        return ext_harness.record_closure(reference_ext.closure, cases, what)
+    if grade_id == "reactive_slip":
+        return ext_harness.record_reactive_slip(reference_ext.slip_speed, cases)
+    if part == "reactive":
+        return ext_harness.record_reactive_picks(reference_ext.reactive_pick, reference.GripperController, cases, what)
+    return getattr(ext_harness, f"record_{grade_id}")(FUNCTIONS[part][what], cases)
+
+
+def _garbage(grade_id: str, cases: dict) -> list:
+    """Evidence of the right length whose every entry is nonsense of one kind."""
+    part, what = grade_id.split("_", 1)
+    key = {"candidates": "synthesis", "ranking": "synthesis", "feasible": "feasibility"}.get(what, part)
+    if part == "reactive" and what != "slip":
+        n = len(cases["reactive"][what])
+        return [{"traces": [{"initial": [], "ctrl": [[1.0]], "checkpoints": [{"steps": 5}]}] * n},
+                {"traces": [None] * n}]
+    n = len(cases[key][{"contacts": "contacts", "cone": "cones", "wrenches": "wrenches", "epsilon": "epsilon",
+                        "degenerate": "degenerate", "slip": "slip"}[what]] if key in ("closure", "reactive")
+                  else cases[key])
+    values = ("nonsense", [1, 2], [[float("nan")] * 7] * 3, {"a": 1}, None, float("nan"), [None, None, None, None])
+    return [{"outputs": [{"ok": True, "value": v}] * n} for v in values] + [{"outputs": [{"ok": False}] * n}]
 
 
 @pytest.fixture(scope="module")
@@ -25,26 +52,18 @@ def cases():
 
 @pytest.mark.parametrize("grade_id", sorted(ext_judge.JUDGES))
 def test_garbage_evidence_fails_with_a_message_and_never_crashes(cases, grade_id):
-    """Does every judge turn each kind of unreadable evidence into a failing verdict with a message?"""
-    for evidence in GARBAGE:
-        verdict = ext_judge.judge(grade_id, cases, evidence)
-        assert not verdict.passed and verdict.message, (grade_id, evidence)
+    """Does every judge turn unreadable evidence, of the wrong length or with nonsense values (NaN, wrong types
+    and shapes, errors without text), into a Fail with a message, never into an exception of another kind?"""
+    for evidence in (None, 3, "x", [], {}, {"outputs": None}, *_garbage(grade_id, cases)):
+        with pytest.raises(Fail) as failed:
+            ext_judge.JUDGES[grade_id](cases, evidence)
+        assert str(failed.value), (grade_id, evidence)
 
 
-@pytest.mark.parametrize("grade_id", sorted(REFERENCE))
+@pytest.mark.parametrize("grade_id", sorted(ext_judge.JUDGES))
 def test_the_reference_passes(cases, grade_id):
-    """Does the reference's own evidence pass each judge, on this student's cases?"""
-    kind = {"synthesis_candidates": "synthesis_candidates", "synthesis_feasible": "synthesis_feasible",
-            "synthesis_ranking": "synthesis_ranking", "perception_position": "perception",
-            "closure_contacts": "closure_contacts", "closure_cone": "closure_cone",
-            "closure_wrenches": "closure_wrenches", "reactive_slip": "reactive_slip"}.get(grade_id)
-    if grade_id == "closure_epsilon":
-        evidence = ext_harness.record_closure(REFERENCE[grade_id], cases, "epsilon")
-    elif grade_id == "reactive_holds":
-        evidence = ext_harness.record_reactive_picks(REFERENCE[grade_id], reference.GripperController, cases, "holds")
-    else:
-        evidence = getattr(ext_harness, f"record_{kind}")(REFERENCE[grade_id], cases)
-    verdict = ext_judge.judge(grade_id, cases, evidence)
+    """Does the reference's own evidence pass each of the 14 judges, on this student's cases?"""
+    verdict = ext_judge.judge(grade_id, cases, _reference_evidence(grade_id, cases))
     assert verdict.passed, verdict.message
 
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from grasplab.variants import SceneVariant
 
-FAILURE_MODES = ("slipped", "missed", "collided", "did not converge")
+FAILURE_MODES = ("slipped", "missed", "collided", "did not converge", "error")
 LIFT_MIN = 0.05  # m above its start that the object must be after the pick
 SLIP_RISE = 0.01  # m: an object that rose this much and then fell has slipped
 WATCH_EVERY = 5  # steps between two looks at the simulation (every step would triple a trial's cost)
@@ -50,7 +50,7 @@ class TrialResult(NamedTuple):
         approach, shape: copied from the spec.
         friction: the object's friction coefficient.
         success: the object ended at least LIFT_MIN above its start.
-        mode: '' on success, else one of FAILURE_MODES.
+        mode: '' on success, else one of FAILURE_MODES ('error': your code raised).
         rise: m, the object's final height above its start.
     """
 
@@ -298,7 +298,8 @@ def _choose(spec: TrialSpec, model: mujoco.MjModel):
 def pick_trial(spec: TrialSpec) -> TrialResult:
     """One pick of ``spec`` with the tools named by :func:`set_tools`, classified by :func:`observe_pick`.
 
-    A trial with no grasp to try counts as 'missed'; one whose code raises counts as 'did not converge'.
+    A trial with no grasp to try counts as 'missed'; one whose code raises counts as 'error' (run that
+    trial's spec by hand to see the exception).
     """
     import contextlib
     import io
@@ -320,4 +321,4 @@ def pick_trial(spec: TrialSpec) -> TrialResult:
             return observe_pick(model, data, controller, lambda: _TOOLS["execute_grasp"](controller, grasp),
                                 approach=spec.approach, variant=spec.variant)
     except Exception:  # noqa: BLE001 - a sweep counts a crashing trial instead of stopping
-        return failed._replace(mode="did not converge")
+        return failed._replace(mode="error")
