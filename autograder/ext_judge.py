@@ -208,7 +208,7 @@ def _estimates(cases, evidence):
         try:
             position, yaw, half_size = value
             errors = perception.pose_errors(v, np.asarray(position, dtype=float), float(yaw),
-                                            np.asarray(half_size, dtype=float))
+                                            np.asarray(half_size, dtype=float), yaw_tol=YAW_TOL)
         except (TypeError, ValueError) as exc:
             raise Fail("estimate_object_pose must return (position (3,), yaw, half_size (3,))") from exc
         if not np.all(np.isfinite(errors)):

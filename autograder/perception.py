@@ -71,15 +71,22 @@ def decoy(variant: SceneVariant) -> tuple[mujoco.MjModel, mujoco.MjData]:
     return model, data
 
 
-def pose_errors(variant: SceneVariant, position: np.ndarray, yaw: float, half_size: np.ndarray) -> PoseErrors:
-    """Errors of an estimate of ``variant``'s box; its axes are matched by its yaw, so either reading counts."""
+def pose_errors(variant: SceneVariant, position: np.ndarray, yaw: float, half_size: np.ndarray,
+                yaw_tol: float = np.radians(5.0)) -> PoseErrors:
+    """Errors of an estimate of ``variant``'s box, either reading of the box counting.
+
+    The box reads the same turned by 90 degrees with x and y swapped. When the estimate's yaw is
+    within ``yaw_tol`` (rad) of one reading, that reading says which of its sizes is x, and the sizes
+    are compared that way. When the yaw is wrong anyway, the sizes are judged on their own: the
+    closer reading counts, so a wrong yaw does not also cost the size.
+    """
     position = np.asarray(position, dtype=float).reshape(3)
     half_size = np.asarray(half_size, dtype=float).reshape(3)
-    # The estimate's yaw says which of its axes is the box's x: take the reading of the box (as it is, or
-    # turned by 90 degrees with x and y swapped) that its yaw is nearer to, then compare the sizes that way.
     readings = []
     for turn, order in ((0.0, [0, 1, 2]), (np.pi / 2, [1, 0, 2])):
         yaw_error = abs((float(yaw) + turn - variant.yaw + np.pi / 2) % np.pi - np.pi / 2)
         readings.append((yaw_error, float(np.abs(half_size[order] - np.array(variant.half_size)).max())))
     yaw_error, size_error = min(readings)
+    if not yaw_error <= yaw_tol:
+        size_error = min(size for _, size in readings)
     return PoseErrors(float(np.linalg.norm(position - variant.position)), yaw_error, size_error)

@@ -13,7 +13,7 @@ import pytest
 from autograder import reference
 from autograder.perception import observe, pose_errors
 from autograder.reference_ext import estimate_object_pose, min_area_rectangle
-from grasplab.variants import sample_variant
+from grasplab.variants import SceneVariant, sample_variant
 
 
 def _estimate(view):
@@ -65,3 +65,18 @@ def test_an_unseen_box_says_what_to_do():
     view = observe(variant)
     with pytest.raises(ValueError, match="move the gripper out of its view"):
         _estimate(view._replace(segmentation=np.full_like(view.segmentation, -1)))
+
+
+def test_either_reading_of_a_box_counts_and_blame_stays_where_it_belongs():
+    """Is a box read turned by 90 deg with swapped sizes right; a near-square box with sizes within noise right;
+    a yaw in degrees wrong in yaw only; a yaw 90 deg off with unswapped sizes wrong in size only?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.035, 0.04), 0.2, 0.8, yaw=0.5)
+    right = pose_errors(box, box.position, 0.5 + np.pi / 2, np.array([0.035, 0.02, 0.04]))
+    assert right.yaw < 1e-9 and right.size < 1e-9
+    square = SceneVariant((0.5, 0.0), (0.03, 0.0302, 0.04), 0.2, 0.8, yaw=0.3)
+    noisy = pose_errors(square, square.position, 0.3, np.array([0.0305, 0.0297, 0.04]))
+    assert noisy.yaw < 1e-9 and noisy.size == pytest.approx(0.0005)
+    degrees = pose_errors(box, box.position, np.degrees(0.5), np.array(box.half_size))
+    assert degrees.yaw > np.radians(5) and degrees.size < 1e-9
+    turned = pose_errors(box, box.position, 0.5 + np.pi / 2, np.array(box.half_size))
+    assert turned.yaw < 1e-9 and turned.size == pytest.approx(0.015)
