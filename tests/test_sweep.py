@@ -139,3 +139,14 @@ def test_the_plot_draws_groups_that_never_fail():
     figure = sweep.plot_sweep(results)
     assert len(figure.axes) == 3 and [t.get_text() for t in figure.axes[0].get_xticklabels()] == [
         "top\n(n=20)", "+x\n(n=1)"]
+
+
+def test_without_fork_the_sweep_runs_on_one_core(monkeypatch):
+    """Where processes cannot fork (Windows), does run_sweep still run every trial, in order, in this process?"""
+    import multiprocessing
+
+    monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    specs = sweep.make_specs(1, seed=3)[:4]
+    results = sweep.run_sweep(lambda spec: sweep.TrialResult(spec.approach, spec.variant.shape, 0.5, True, "", 0.1),
+                              specs, workers=2, progress=False)
+    assert [r.approach for r in results] == [s.approach for s in specs]

@@ -156,9 +156,12 @@ def run_sweep(trial: Callable[[TrialSpec], TrialResult], specs: Sequence[TrialSp
               progress: bool = True) -> list[TrialResult]:
     """Run ``trial`` on every spec, on ``workers`` processes (default: every core), in the specs' order.
 
-    The workers are forked, so ``trial`` may be a function defined in a notebook cell.
+    The workers are forked, so ``trial`` may be a function defined in a notebook cell. Where processes
+    cannot fork (Windows), the sweep runs on one core.
     """
     workers = workers or os.cpu_count() or 1
+    if "fork" not in multiprocessing.get_all_start_methods():
+        workers = 1
     results: list[TrialResult] = []
     chunk = max(1, len(specs) // (20 * workers))
     if workers == 1:
