@@ -40,7 +40,7 @@ def _quiet(fn, *args, **kwargs):
         return fn(*args, **kwargs)
 
 
-def _around_box(variant: SceneVariant) -> tuple[mujoco.MjModel, mujoco.MjData]:
+def around_box(variant: SceneVariant) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """The reference controller holding an open jaw around the box, ready to close."""
     model = build_variant(variant)
     data = mujoco.MjData(model)
@@ -85,7 +85,7 @@ def _force_cases(rng) -> list[dict]:
     for low, high in ((10.0, 15.0), (30.0, 40.0)):
         force = float(rng.uniform(low, high))
         variant = sample_variant(rng)
-        model, data = _around_box(variant)
+        model, data = around_box(variant)
         cases.append({"variant": variant_dict(variant), "state": get_state(model, data), "force": force})
     return cases
 
@@ -110,7 +110,7 @@ def _metric_cases(rng) -> list[dict]:
     _quiet(reference.execute_pick, reference.GripperController(model, data), pre, grasp)
     states.append(("held in the air", variant, model, data))
     variant = sample_variant(rng)
-    model, data = _around_box(variant)
+    model, data = around_box(variant)
     # A grip under 25 N per pad keeps the grasp force under 50 N, so counting table contacts changes the score.
     reference.GripperController(model, data).close_gripper(force=float(rng.uniform(8, 20)))
     mujoco.mj_step(model, data, nstep=100)

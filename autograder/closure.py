@@ -17,9 +17,10 @@ import mujoco
 import numpy as np
 
 from autograder import reference
+from autograder.casegen import around_box
 from autograder.reference_ext import closure, contact_wrenches, grasp_contacts
 from grasplab.grasps import Closure
-from grasplab.variants import SceneVariant, build_variant
+from grasplab.variants import SceneVariant
 
 
 def grasp_closure(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: int, *, m: int = 8,
@@ -31,15 +32,10 @@ def grasp_closure(model: mujoco.MjModel, data: mujoco.MjData, object_body_id: in
 
 def held(variant: SceneVariant, *, grip: float = 10.0, lift: float = 0.1) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """The reference controller holding ``variant``'s object ``lift`` m up, squeezed with ``grip`` N per pad."""
-    model = build_variant(variant)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    pre, grasp, _ = reference.generate_top_grasp(variant.position, np.array(variant.half_size))
+    model, data = around_box(variant)
+    _, grasp, _ = reference.generate_top_grasp(variant.position, np.array(variant.half_size))
     controller = reference.GripperController(model, data)
     with contextlib.redirect_stdout(io.StringIO()):
-        controller.open_gripper(0.1)
-        controller.move_to_pose(pre, n_steps=500)
-        controller.move_to_pose(grasp, n_steps=300)
         controller.close_gripper(force=grip)
         up = grasp.copy()
         up[2] += lift

@@ -65,13 +65,18 @@ def record_perception(estimate_object_pose, cases: dict) -> dict:
     return {"outputs": outputs}
 
 
+def _on_states(fn, states: list) -> dict:
+    """``fn(model, data, object_body_id)`` on the scene of each state case."""
+    outputs = []
+    for case in states:
+        model, data = scene(case)
+        outputs.append(call(fn, model, data, model.body("target_object").id))
+    return {"outputs": outputs}
+
+
 def record_closure_contacts(grasp_contacts, cases: dict) -> dict:
     """grasp_contacts on each hidden held object."""
-    outputs = []
-    for case in cases["closure"]["contacts"]:
-        model, data = scene(case)
-        outputs.append(call(grasp_contacts, model, data, model.body("target_object").id))
-    return {"outputs": outputs}
+    return _on_states(grasp_contacts, cases["closure"]["contacts"])
 
 
 def record_closure_cone(friction_cone, cases: dict) -> dict:
@@ -93,11 +98,7 @@ def record_closure(closure, cases: dict, key: str) -> dict:
 
 def record_reactive_slip(slip_speed, cases: dict) -> dict:
     """slip_speed on each hidden moving state."""
-    outputs = []
-    for case in cases["reactive"]["slip"]:
-        model, data = scene(case)
-        outputs.append(call(slip_speed, model, data, model.body("target_object").id))
-    return {"outputs": outputs}
+    return _on_states(slip_speed, cases["reactive"]["slip"])
 
 
 def record_reactive_picks(reactive_pick, controller_cls, cases: dict, key: str) -> dict:

@@ -12,7 +12,7 @@ import numpy as np
 
 from autograder import perception, reference_ext, synthesis
 from autograder.harness import scene, variant_from
-from autograder.judge import LIFT_MIN, Fail, Verdict, replay, value_of
+from autograder.judge import LIFT_MIN, Fail, Verdict, replayed_picks, value_of
 from autograder.judge import judge as verdict_of
 from autograder.reactive import GRIP_GENTLE
 from grasplab.grasps import Contact
@@ -406,48 +406,38 @@ def reactive_slip(cases, evidence) -> dict:
 
 
 def _reactive_outcomes(cases, evidence, key: str) -> list:
+    """(variant, replayed PickOutcome) of each reactive pick of ``cases['reactive'][key]``."""
     picks = cases["reactive"][key]
-    traces = (evidence or {}).get("traces") if isinstance(evidence, dict) else None
-    if not isinstance(traces, list) or len(traces) != len(picks):
-        raise Fail("the reactive pick evidence is missing or unreadable")
-    outcomes = []
-    for case, trace in zip(picks, traces, strict=True):
-        rep = replay(case, trace)
-        if len(rep.snapshots) != 2:
-            raise Fail("the reactive pick was not run to the end of its hold")
-        start_z = float(scene(case)[1].body("target_object").xpos[2])
-        n_pick = int(trace["checkpoints"][0]["steps"])
-        hold = rep.object_z[n_pick:]
-        v = variant_from(case)
-        outcomes.append((v, value_of(rep.calls[0], "reactive_pick"),
-                         float(hold.min()) - start_z if len(hold) else -np.inf, rep.grip_peak))
-    return outcomes
+    outcomes = replayed_picks(picks, evidence, "reactive_pick")
+    return [(variant_from(case), outcome) for case, outcome in zip(picks, outcomes, strict=True)]
 
 
-def _held(v, returned, rise) -> None:
+def _held(v, outcome) -> None:
     what = f"the {v.mass:.2f} kg box with friction {v.friction:.2f}"
+    rise = outcome.min_hold_z - outcome.start_z
     if rise < LIFT_MIN:
         raise Fail(f"{what} sank to {100 * rise:.1f} cm above its start during the 1 s hold after reactive_pick "
                    f"(it must stay {100 * LIFT_MIN:.0f} cm up)")
-    if returned is not True:
-        raise Fail(f"{what} was held, but reactive_pick returned {returned!r}; it must return True")
+    if outcome.returned is not True:
+        raise Fail(f"{what} was held, but reactive_pick returned {outcome.returned!r}; it must return True")
 
 
 def reactive_holds(cases, evidence) -> dict:
     outcomes = _reactive_outcomes(cases, evidence, "holds")
-    for v, returned, rise, _ in outcomes:
-        _held(v, returned, rise)
-    return {"held": len(outcomes), "grip_peak_n": [o[3] for o in outcomes]}
+    for v, outcome in outcomes:
+        _held(v, outcome)
+    return {"held": len(outcomes), "grip_peak_n": [o.grip_peak for _, o in outcomes]}
 
 
 def reactive_gentle(cases, evidence) -> dict:
     outcomes = _reactive_outcomes(cases, evidence, "gentle")
-    for v, returned, rise, peak in outcomes:
-        _held(v, returned, rise)
-        if peak > GRIP_GENTLE:
+    for v, outcome in outcomes:
+        _held(v, outcome)
+        if outcome.grip_peak > GRIP_GENTLE:
             raise Fail(f"the {v.mass:.2f} kg box with friction {v.friction:.2f} never slips at 30 N, yet a finger "
-                       f"pushed with {peak:.1f} N (allowed {GRIP_GENTLE:.0f} N): squeeze harder only when it slips")
-    return {"grip_peak_n": [o[3] for o in outcomes]}
+                       f"pushed with {outcome.grip_peak:.1f} N (allowed {GRIP_GENTLE:.0f} N): squeeze harder only "
+                       "when it slips")
+    return {"grip_peak_n": [o.grip_peak for _, o in outcomes]}
 
 
 JUDGES = {fn.__name__: fn for fn in (

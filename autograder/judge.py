@@ -327,6 +327,7 @@ class PickOutcome:
     both_pads: bool
     finger_table_steps: int
     n_steps: int
+    grip_peak: float = 0.0
 
 
 _SESSION: list[list] = []  # the replay memo of the innermost open session: [(cases, evidence, outcome)]
@@ -350,12 +351,12 @@ def session():
 def pick_outcomes(cases, evidence) -> list[PickOutcome]:
     """What each pick of ``evidence`` did, replayed (once per content within a :func:`session`)."""
     if not _SESSION:
-        return _pick_outcomes(cases, evidence)
+        return replayed_picks(cases["pick"], evidence)
     memo = _SESSION[-1]
     result = next((out for c, e, out in memo if c == cases["pick"] and e == evidence), None)
     if result is None:
         try:
-            result = _pick_outcomes(cases, evidence)
+            result = replayed_picks(cases["pick"], evidence)
         except Fail as exc:
             result = exc
         memo.append((cases["pick"], evidence, result))  # sealed evidence is never changed after it is read
@@ -364,16 +365,18 @@ def pick_outcomes(cases, evidence) -> list[PickOutcome]:
     return result
 
 
-def _pick_outcomes(cases, evidence) -> list[PickOutcome]:
-    traces = (evidence or {}).get("traces")
-    if not isinstance(traces, list) or len(traces) != len(cases["pick"]):
+def replayed_picks(picks: list, evidence, name: str = "execute_pick") -> list[PickOutcome]:
+    """What each traced pick of ``evidence`` (one per pick case, then a hold) did, replayed; ``name`` is the
+    student's pick function, for messages."""
+    traces = evidence.get("traces") if isinstance(evidence, dict) else None
+    if not isinstance(traces, list) or len(traces) != len(picks):
         raise Fail("the pick evidence is missing or unreadable")
     outcomes = []
-    for case, trace in zip(cases["pick"], traces, strict=True):
+    for case, trace in zip(picks, traces, strict=True):
         rep = replay(case, trace)
         if len(rep.snapshots) != 2:
             raise Fail("the pick was not run to the end of its hold")
-        returned = value_of(rep.calls[0], "execute_pick")
+        returned = value_of(rep.calls[0], name)
         ids = scene_ids(rep.model)
         start_z = float(scene(case)[1].xpos[ids.object_body, 2])
         n_pick = int(trace["checkpoints"][0]["steps"])
@@ -382,7 +385,7 @@ def _pick_outcomes(cases, evidence) -> list[PickOutcome]:
             returned=returned, start_z=start_z, end_z=float(rep.snapshots[0].xpos[ids.object_body, 2]),
             min_hold_z=float(hold.min()) if len(hold) else -np.inf,
             both_pads=bool(np.all(pad_normal_forces(rep.model, rep.snapshots[1]) > 0.1)),
-            finger_table_steps=rep.finger_table_steps, n_steps=len(rep.object_z)))
+            finger_table_steps=rep.finger_table_steps, n_steps=len(rep.object_z), grip_peak=rep.grip_peak))
     return outcomes
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import os
 from pathlib import Path
 
@@ -45,3 +46,14 @@ def stderr(nb: nbformat.NotebookNode) -> dict[str, str]:
 def images(nb: nbformat.NotebookNode) -> int:
     """How many PNG images the notebook's outputs hold."""
     return sum("image/png" in o.get("data", {}) for c in nb.cells for o in c.get("outputs", []))
+
+
+def definitions(source: str) -> dict[str, str]:
+    """name -> AST dump of each top-level function, class and single-name assignment in ``source``."""
+    out = {}
+    for node in ast.parse(source).body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            out[node.name] = ast.dump(node)
+        elif isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name):
+            out[node.targets[0].id] = ast.dump(node)
+    return out

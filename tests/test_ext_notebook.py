@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import ast
 import inspect
 import zipfile
 
@@ -11,22 +10,11 @@ import pytest
 
 from autograder import course, ext_mutants, reference, reference_ext
 from autograder.ext_mutants import RELEASE, SOURCE
-from helpers import errors, execute, images, stderr
+from helpers import definitions, errors, execute, images, stderr
 
 PARTS = {"synthesis_": 25, "perception_": 25, "closure_": 25, "reactive_": 25}
 SELF_CHECKS = ("tools_selfcheck", "synthesis_selfcheck", "perception_selfcheck", "closure_selfcheck",
                "reactive_selfcheck")
-
-
-def _definitions(source: str) -> dict[str, str]:
-    tree = ast.parse(source)
-    out = {}
-    for node in tree.body:
-        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
-            out[node.name] = ast.dump(node)
-        elif isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name):
-            out[node.targets[0].id] = ast.dump(node)
-    return out
 
 
 def _cells(nb, **flags) -> list:
@@ -35,11 +23,11 @@ def _cells(nb, **flags) -> list:
 
 def test_solution_cells_are_the_reference_modules():
     """Is every definition in the solution cells identical to reference_ext (or the main lab's controller)?"""
-    module = _definitions(inspect.getsource(reference_ext))
-    module["GripperController"] = _definitions(inspect.getsource(reference))["GripperController"]
+    module = definitions(inspect.getsource(reference_ext))
+    module["GripperController"] = definitions(inspect.getsource(reference))["GripperController"]
     seen = set()
     for cell in _cells(nbformat.read(SOURCE, as_version=4), solution=True):
-        for name, dump in _definitions(cell.source).items():
+        for name, dump in definitions(cell.source).items():
             where = cell.metadata["nbgrader"]["grade_id"]
             assert dump == module.get(name), f"cell {where} defines {name} unlike the reference"
             seen.add(name)

@@ -24,23 +24,9 @@ def test_reactive_pick_holds_what_the_open_loop_pick_drops():
 
 def test_reactive_pick_stays_gentle_when_nothing_slips():
     """On a light, rough box, does the reactive pick hold it without any finger passing 36 N?"""
-    variant = SceneVariant((0.5, 0.0), (0.02, 0.03, 0.03), 0.2, 1.0)
-    model = build_variant(variant)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    controller = reference.GripperController(model, data)
-    pre, grasp, _ = reference.generate_top_grasp(variant.position, np.array(variant.half_size))
-    peak = [0.0]
-
-    def watch(m, d):
-        peak[0] = max(peak[0], float(np.abs(d.actuator_force[controller.finger_actuator_ids]).max()))
-
-    mujoco.set_mjcb_control(watch)
-    try:
-        held = reference_ext.reactive_pick(controller, pre, grasp)
-    finally:
-        mujoco.set_mjcb_control(None)
-    assert held and 25.0 < peak[0] <= reactive.GRIP_GENTLE, (held, peak[0])
+    rough = SceneVariant((0.5, 0.0), (0.02, 0.03, 0.03), 0.2, 1.0)
+    held, peak = reactive.grip_trial(rough, reference_ext.reactive_pick)
+    assert held and 25.0 < peak <= reactive.GRIP_GENTLE, (held, peak)
 
 
 def test_slip_speed_is_relative_to_the_gripper():

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import ast
 import inspect
 
 import nbformat
@@ -12,25 +11,21 @@ from autograder import harness, judge, reference
 from autograder.casegen import variant_dict
 from autograder.mutants import SOURCE
 from grasplab.variants import sample_variant
+from helpers import definitions
 
 N_SCENES = 100
-
-
-def _definitions(source: str) -> dict[str, str]:
-    tree = ast.parse(source)
-    return {n.name: ast.dump(n) for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
 
 
 def test_notebook_solutions_are_the_reference_module():
     """Is every function and class in the notebook's solution cells identical to autograder.reference?"""
     nb = nbformat.read(SOURCE, as_version=4)
-    module = _definitions(inspect.getsource(reference))
+    module = definitions(inspect.getsource(reference))
     seen = set()
     for cell in nb.cells:
         meta = cell.metadata.get("nbgrader", {})
         if cell.cell_type != "code" or not (meta.get("solution") or meta.get("grade_id") == "side_multiple"):
             continue
-        for name, dump in _definitions(cell.source).items():
+        for name, dump in definitions(cell.source).items():
             where = f"notebook cell {meta['grade_id']}"
             assert dump == module.get(name), f"{where} defines {name} unlike autograder/reference.py"
             seen.add(name)

@@ -11,10 +11,11 @@ notebook (it sets ``NBGRADER_EXECUTION``) and when ``GRASPLAB_SWEEP=off``.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import sys
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import mujoco
@@ -162,16 +163,11 @@ def run_sweep(trial: Callable[[TrialSpec], TrialResult], specs: Sequence[TrialSp
     workers = workers or os.cpu_count() or 1
     if "fork" not in multiprocessing.get_all_start_methods():
         workers = 1
+    pool = multiprocessing.get_context("fork").Pool(workers) if workers > 1 else None
     results: list[TrialResult] = []
-    chunk = max(1, len(specs) // (20 * workers))
-    if workers == 1:
-        stream: Iterable[TrialResult] = map(trial, specs)
+    with pool or contextlib.nullcontext():
+        stream = pool.imap(trial, specs, chunksize=max(1, len(specs) // (20 * workers))) if pool else map(trial, specs)
         for result in stream:
-            results.append(result)
-            _progress(len(results), len(specs), progress)
-        return results
-    with multiprocessing.get_context("fork").Pool(workers) as pool:
-        for result in pool.imap(trial, specs, chunksize=chunk):
             results.append(result)
             _progress(len(results), len(specs), progress)
     return results
@@ -304,7 +300,6 @@ def pick_trial(spec: TrialSpec) -> TrialResult:
     A trial with no grasp to try counts as 'missed'; one whose code raises counts as 'error' (run that
     trial's spec by hand to see the exception).
     """
-    import contextlib
     import io
 
     from grasplab.variants import build_variant
