@@ -2,6 +2,11 @@
 
 ``GRASPLAB_COURSE_ROOT`` moves the course's working files (gradebook, submitted, autograded,
 feedback, release) to another folder, e.g. a scratch copy; the source notebooks stay here.
+
+``nbgrader autograde`` and formgrader's Autograde button grade through the sandboxed, judged
+pipeline: :class:`autograder.engine.nbgrader_grade.SandboxedGrade` stands where nbgrader's
+in-kernel ``Execute`` stood. ``GRASPLAB_IN_KERNEL_CHECKS=1`` brings back nbgrader's own
+in-kernel execution, for debugging the course only (it says so when it runs).
 """
 
 import os
@@ -27,7 +32,26 @@ _paths = [str(REPO)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pat
 os.environ["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(_paths))
 
 sys.path.insert(0, str(REPO))
-from autograder.cases import secret_source  # noqa: E402
+from autograder.core.secret import secret_source  # noqa: E402
+from autograder.engine import inkernel  # noqa: E402
+
+if inkernel.enabled():
+    print(f"grasplab: {inkernel.FLAG}=1, so nbgrader runs the hidden checks in the student's kernel, unsandboxed. "
+          "Use this to debug the course only, never to grade a class.", file=sys.stderr)
+else:
+    from nbconvert.preprocessors import ClearMetadataPreprocessor  # noqa: E402
+    from nbgrader.preprocessors import (  # noqa: E402
+        AssignLatePenalties,
+        CheckCellMetadata,
+        IgnorePattern,
+        LimitOutput,
+        SaveAutoGrades,
+    )
+
+    from autograder.engine.nbgrader_grade import SandboxedGrade  # noqa: E402
+
+    c.Autograde.autograde_preprocessors = [SandboxedGrade, IgnorePattern, ClearMetadataPreprocessor, LimitOutput,
+                                           SaveAutoGrades, AssignLatePenalties, CheckCellMetadata]
 
 if secret_source() == "development" and not os.environ.get("_GRASPLAB_WARNED"):
     os.environ["_GRASPLAB_WARNED"] = "1"  # nbgrader reads this file several times

@@ -1,4 +1,4 @@
-"""Instructor-only grading code of Lab 07-01: hidden-case seeds, trusted checks, demo class.
+"""Instructor-only grading code of the course: the engine, its shared core, and one package per assignment.
 
 Never released to students.
 """

@@ -1,15 +1,18 @@
-"""Instructor commands of Lab 07-01.
+"""Instructor commands of the course.
 
-    python -m autograder grade lab07_01 --submissions DIR --out OUT [--workers N] [--force] [--unsafe]
-                                              [--timeout S] [--cell-timeout S]
+    python -m autograder grade ASSIGNMENT --submissions DIR --out OUT [--course DIR] [--workers N] [--force]
+                                          [--unsafe] [--timeout S] [--cell-timeout S]
                                               sandboxed, parallel, resumable grading of a class
-    python -m autograder demo [--out DIR] [--plain]
-                                              grade the bundled demo class (sandboxed, or plain nbgrader)
+    python -m autograder demo [--out DIR] [--nbgrader]
+                                              grade the bundled demo class (batch grader, or nbgrader autograde)
     python -m autograder build-demo           rewrite the demo submissions from the reference
     python -m autograder report OUT [--bins N]
                                               per-criterion histogram of OUT/grades.csv, printed and saved as PNG
-    python -m autograder suggest-quality lab07_01 [--course DIR]
+    python -m autograder suggest-quality ASSIGNMENT [--course DIR]
                                               suggest Code Quality in the gradebook after nbgrader autograde
+
+ASSIGNMENT is one of the assignments declared under autograder/assignments/. ``grade`` keeps the
+nbgrader course (gradebook, autograded notebooks) in OUT/course unless --course names another.
 """
 
 from __future__ import annotations
@@ -20,67 +23,73 @@ import shutil
 import sys
 from pathlib import Path
 
-from autograder import mutants
-from autograder.demo import SUBMISSIONS
-from autograder.sandbox import Limits
+from autograder.core import registry
+from autograder.core.assignment import REPO, Assignment
+from autograder.engine.sandbox import Limits
+
+DEMO = "lab07_01"  # the assignment whose demo class the demo command grades
 
 
-def demo(out: Path, *, plain: bool = False) -> int:
+def demo(out: Path, *, through_nbgrader: bool = False) -> int:
     """Grade the demo class in a fresh course under ``out``; print the table and feedback paths.
 
-    By default the students first run their notebooks (so that they hand in their frames, as a
-    real class does), then the sandboxed batch grader grades them; with ``plain``, nbgrader's own
-    autograde grades the notebooks as they are.
+    The students first run their notebooks (so that they hand in their frames, as a real class
+    does). By default the batch grader grades them; with ``through_nbgrader``, ``nbgrader
+    autograde`` does, through the same sandboxed pipeline, and Code Quality is suggested after.
     """
+    import nbformat
+
+    assignment = registry.get(DEMO)
     if out.exists():
         shutil.rmtree(out)
-    if not plain:
-        import nbformat
-
-        from autograder import batch
-
-        handed_in = out / "handed-in"
-        handed_in.mkdir(parents=True)
-        print("the demo students run their notebooks and hand them in ...", file=sys.stderr, flush=True)
-        for path in sorted(SUBMISSIONS.glob("*.ipynb")):
-            nbformat.write(run_like_a_student(nbformat.read(path, as_version=4)), handed_in / path.name)
-        return batch.grade(handed_in, out, course_root=out / "course", workers=os.cpu_count() or 1,
-                           force=True, unsafe=False)
-    from autograder import course, report  # nbgrader: imported only where it is used
-
-    root = course.prepare(out / "course")
-    notebooks = sorted(SUBMISSIONS.glob("*.ipynb"))
+    notebooks = sorted(assignment.demo_dir.glob("*.ipynb"))
     if not notebooks:
-        print(f"no demo submissions in {SUBMISSIONS}; run 'python -m autograder build-demo'", file=sys.stderr)
+        print(f"no demo submissions in {assignment.demo_dir}; run 'python -m autograder build-demo'", file=sys.stderr)
         return 2
-    for nb in notebooks:
-        course.submit(root, nb.stem, nb)
-    print(f"autograding {len(notebooks)} demo submissions with nbgrader ...", flush=True)
-    course.autograde(root, feedback=False)
-    suggest_quality(root)  # before the feedback, so that it shows the Code Quality comment
-    course.nbgrader(root, "generate_feedback", course.ASSIGNMENT, "--force")
-    scores = course.scores(root)
+    handed_in = out / "handed-in"
+    handed_in.mkdir(parents=True)
+    print("the demo students run their notebooks and hand them in ...", file=sys.stderr, flush=True)
+    for path in notebooks:
+        nbformat.write(run_like_a_student(assignment, nbformat.read(path, as_version=4)), handed_in / path.name)
+    if not through_nbgrader:
+        from autograder.engine import batch
+
+        return batch.grade(assignment, handed_in, out, course_root=out / "course", workers=os.cpu_count() or 1,
+                           force=True, unsafe=False)
+    from autograder.engine import course, report  # nbgrader: imported only where it is used
+
+    root = course.prepare(out / "course", assignment)
+    for nb in sorted(handed_in.glob("*.ipynb")):
+        course.submit(root, nb.stem, nb, assignment)
+    print(f"autograding {len(notebooks)} demo submissions with nbgrader autograde ...", flush=True)
+    course.autograde(root, assignment, feedback=False)
+    suggest_quality(assignment, root)  # before the feedback, so that it shows the Code Quality comment
+    course.nbgrader(root, "generate_feedback", assignment.id, "--force")
+    scores = course.scores(root, assignment)
     print()
-    print(report.table(scores.values()))
-    csv_path = report.write_csv(scores.values(), out / "grades.csv")
+    print(report.table(assignment, scores.values()))
+    csv_path = report.write_csv(assignment, scores.values(), out / "grades.csv")
     print(f"\ngrades: {csv_path}")
     print("feedback:")
     for student in scores:
-        print(f"  {course.feedback_path(root, student)}")
+        print(f"  {course.feedback_path(root, student, assignment)}")
     return 0
 
 
-def suggest_quality(root: Path) -> int:
-    """Offer a Code Quality score to every submission in the gradebook of ``root``; print them."""
-    from autograder import gradebook  # nbgrader: imported only where it is used
+def suggest_quality(assignment: Assignment, root: Path) -> int:
+    """Offer a Code Quality score to every submission of ``assignment`` in the gradebook of ``root``; print them."""
+    from autograder.engine import gradebook  # nbgrader: imported only where it is used
 
-    for student, grade in gradebook.suggest_quality(root).items():
+    if assignment.quality_cell is None:
+        print(f"error: {assignment.id} has no hand-graded Code Quality cell to suggest a score for", file=sys.stderr)
+        return 2
+    for student, grade in gradebook.suggest_quality(root, assignment).items():
         kept = f" (kept the instructor's {grade.points:g})" if grade.kept else ""
-        print(f"{student}: Code Quality suggested {grade.suggested:g} / 10{kept}")
+        print(f"{student}: Code Quality suggested {grade.suggested:g}{kept}")
     return 0
 
 
-def run_like_a_student(nb, *, scale: str = "0.5"):
+def run_like_a_student(assignment: Assignment, nb, *, scale: str = "0.5"):
     """``nb`` executed top to bottom in a plain kernel, errors kept, as a student hands it in.
 
     Frames are drawn at ``scale`` of their size to keep the bundled notebooks small.
@@ -90,25 +99,28 @@ def run_like_a_student(nb, *, scale: str = "0.5"):
     env = dict(os.environ, MUJOCO_GL="osmesa", GRASPLAB_RENDER_SCALE=scale)
     env.pop("PYTHONPATH", None)  # a student's kernel has grasplab, never the autograder
     client = NotebookClient(nb, timeout=600, kernel_name="python3", allow_errors=True,
-                            resources={"metadata": {"path": str(mutants.RELEASE.parent)}})
+                            resources={"metadata": {"path": str(assignment.release.parent)}})
     client.execute(env=env)
     return nb
 
 
 def build_demo() -> int:
-    """Write each demo student's notebook (without outputs) into ``autograder/demo/submissions``."""
-    SUBMISSIONS.mkdir(parents=True, exist_ok=True)
-    for old in SUBMISSIONS.glob("*.ipynb"):
-        old.unlink()
-    for student in mutants.DEMO_CLASS:
-        path = mutants.write_submission(student, SUBMISSIONS / f"{student.name}.ipynb")
-        print(f"{path.relative_to(mutants.REPO)}: {student.description}")
+    """Write each demo student's notebook (without outputs) beside the declaration of every assignment with one."""
+    for assignment in registry.all_assignments():
+        if assignment.demo_dir is None:
+            continue
+        assignment.demo_dir.mkdir(parents=True, exist_ok=True)
+        for old in assignment.demo_dir.glob("*.ipynb"):
+            old.unlink()
+        for student in assignment.demo_class:
+            path = assignment.write_submission(student, assignment.demo_dir / f"{student.name}.ipynb")
+            print(f"{path.relative_to(REPO)}: {student.description}")
     return 0
 
 
 def report_command(out: Path, *, bins: int) -> int:
     """Print the class's per-criterion histogram and save it as ``out/histogram.png``; 2 without grades."""
-    from autograder import report
+    from autograder.engine import report
 
     try:
         text, png = report.class_report(out, bins=bins)
@@ -120,22 +132,30 @@ def report_command(out: Path, *, bins: int) -> int:
     return 0
 
 
+def _default_course() -> Path | None:
+    value = os.environ.get("GRASPLAB_COURSE_ROOT")
+    return Path(value) if value else None
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m autograder", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
+    known = registry.ids()
     p_demo = sub.add_parser("demo", help="grade the bundled demo class and print the per-criterion table")
     p_demo.add_argument("--out", type=Path, default=Path("out/demo"), help="where the course, grades and feedback go")
-    p_demo.add_argument("--plain", action="store_true", help="grade with plain nbgrader autograde, unsandboxed")
+    p_demo.add_argument("--nbgrader", action="store_true",
+                        help="grade with nbgrader autograde (the same sandboxed pipeline) instead of the batch grader")
     sub.add_parser("build-demo", help="rewrite the demo submissions from the reference")
     p_grade = sub.add_parser("grade", help="sandboxed, parallel, resumable grading of a class")
-    p_grade.add_argument("assignment", choices=["lab07_01"])
+    p_grade.add_argument("assignment", choices=known)
     p_grade.add_argument("--submissions", type=Path, required=True,
                          help="one entry per student: <id>/notebook, <id>.ipynb or <id>.zip")
     p_grade.add_argument("--out", type=Path, required=True, help="grades.csv, feedback/ and results/ go here")
     p_grade.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    p_grade.add_argument("--course", type=Path, default=Path(os.environ.get("GRASPLAB_COURSE_ROOT", mutants.REPO)),
-                         help="the nbgrader course whose gradebook is updated (default: this repository)")
+    p_grade.add_argument("--course", type=Path, default=_default_course(),
+                         help="the nbgrader course whose gradebook is updated (default: $GRASPLAB_COURSE_ROOT, "
+                              "else OUT/course)")
     p_grade.add_argument("--force", action="store_true", help="regrade students that already have a result")
     p_grade.add_argument("--unsafe", action="store_true", help="run student code without a sandbox (trusted code only)")
     p_grade.add_argument("--timeout", type=float, default=Limits.wall_s, metavar="S",
@@ -143,23 +163,26 @@ def main(argv: list[str] | None = None) -> int:
     p_grade.add_argument("--cell-timeout", type=float, default=Limits.cell_timeout_s, metavar="S",
                          help="wall-clock seconds for one cell (default: %(default)g)")
     p_quality = sub.add_parser("suggest-quality", help="suggest Code Quality scores in the gradebook (after autograde)")
-    p_quality.add_argument("assignment", choices=["lab07_01"])
-    p_quality.add_argument("--course", type=Path, default=Path(os.environ.get("GRASPLAB_COURSE_ROOT", mutants.REPO)),
-                           help="the nbgrader course whose gradebook is updated (default: this repository)")
+    p_quality.add_argument("assignment", choices=known)
+    p_quality.add_argument("--course", type=Path, default=_default_course() or REPO,
+                           help="the nbgrader course whose gradebook is updated (default: $GRASPLAB_COURSE_ROOT, "
+                                "else this folder, where nbgrader autograde keeps it)")
     p_report = sub.add_parser("report", help="per-criterion histogram of a graded class, as text and PNG")
     p_report.add_argument("out", type=Path, help="the --out folder of 'grade' or 'demo' (it holds grades.csv)")
     p_report.add_argument("--bins", type=int, default=5, help="equal-width bins per criterion (default: %(default)s)")
     args = parser.parse_args(argv)
     if args.command == "suggest-quality":
-        return suggest_quality(args.course.resolve())
+        return suggest_quality(registry.get(args.assignment), args.course.resolve())
     if args.command == "report":
         return report_command(args.out.resolve(), bins=args.bins)
     if args.command == "demo":
-        return demo(args.out.resolve(), plain=args.plain)
+        return demo(args.out.resolve(), through_nbgrader=args.nbgrader)
     if args.command == "grade":
-        from autograder import batch
+        from autograder.engine import batch
 
-        return batch.grade(args.submissions.resolve(), args.out.resolve(), course_root=args.course.resolve(),
+        out = args.out.resolve()
+        course_root = (args.course or out / "course").resolve()
+        return batch.grade(registry.get(args.assignment), args.submissions.resolve(), out, course_root=course_root,
                            workers=args.workers, force=args.force, unsafe=args.unsafe,
                            limits=Limits(wall_s=args.timeout, cell_timeout_s=args.cell_timeout))
     return build_demo()

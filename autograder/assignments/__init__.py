@@ -1,0 +1,1 @@
+"""The course's assignments, one package each; see :mod:`autograder.core.registry`."""

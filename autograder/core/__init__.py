@@ -1,0 +1,4 @@
+"""The shared core of grading: declarations, registry, secret and seeds, evidence, replay, verdicts, mutants.
+
+Nothing here names an assignment.
+"""

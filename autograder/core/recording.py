@@ -1,0 +1,202 @@
+"""Recording evidence inside the student's kernel: the primitives every assignment's recorders share.
+
+This module, :mod:`autograder.core.kernel` and one assignment's ``recorders`` module are the only
+grading code a student's kernel ever sees (see :func:`autograder.engine.runner.stage_harness`).
+They hold no answers, no thresholds and no secret: they take plain inputs, computed by the
+trusted side, and return plain evidence, which the assignment's judges score in a process that
+never runs student code. They import nothing but numpy, mujoco and ``grasplab``.
+
+Evidence format (JSON-compatible dicts, documented in ``docs/evidence.md``):
+
+- a **call record** ``{"ok": true, "value": ...}`` or ``{"ok": false, "error": "Type: message"}``;
+- a **trace** of a physical test: ``initial`` (the full ``mjSTATE_INTEGRATION`` state the test
+  started from), ``ctrl`` (one list of actuator commands per simulation step, in order) and
+  ``checkpoints`` (after each student call: the step count, the state, and the call record).
+
+The judge replays a trace from its initial state in a fresh model and data; physics that was
+not caused by the logged commands does not replay, and scores nothing.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from grasplab.variants import SceneVariant, build_variant
+
+STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+HOLD_S = 1.0  # s the harness keeps simulating after a pick returns
+
+
+def variant_from(case: dict) -> SceneVariant:
+    """The SceneVariant of a case's ``variant`` entry."""
+    v = case["variant"]
+    return SceneVariant(tuple(v["xy"]), tuple(v["half_size"]), float(v["mass"]), float(v["friction"]),
+                        str(v.get("shape", "box")), float(v.get("yaw", 0.0)))
+
+
+def get_state(model: mujoco.MjModel, data: mujoco.MjData) -> list[float]:
+    """The full integration state of ``data`` as a list of floats."""
+    state = np.empty(mujoco.mj_stateSize(model, STATE))
+    mujoco.mj_getState(model, data, state, STATE)
+    return state.tolist()
+
+
+def set_state(model: mujoco.MjModel, data: mujoco.MjData, state: list[float]) -> None:
+    """Restore a state made by :func:`get_state`, then run ``mj_forward``."""
+    mujoco.mj_setState(model, data, np.asarray(state, dtype=float), STATE)
+    mujoco.mj_forward(model, data)
+
+
+def _plain(value):
+    """``value`` as JSON types: floats, lists, dicts, str, bool, None (numbers via float())."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if value is None or isinstance(value, str):
+        return value
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
+        return int(value)
+    return float(value)
+
+
+def call(fn, *args, **kwargs) -> dict:
+    """Call student code; return a call record with its plain result or its error.
+
+    Student output to stdout and stderr is dropped, so that a passing test cell stays silent.
+    """
+    sink = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+            value = fn(*args, **kwargs)
+        return {"ok": True, "value": _plain(value)}
+    except Exception as exc:  # noqa: BLE001 - the student's error is the evidence
+        return {"ok": False, "error": f"{type(exc).__name__}: {exc}"[:500]}
+
+
+class Recorder:
+    """Logs the commands of every simulation step of one ``(model, data)``, whoever steps it.
+
+    MuJoCo calls the control callback once per step (and once per ``mj_forward``); the last
+    commands seen at each simulation time are the ones that step used.
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        self.model, self.data = model, data
+        self.trace = {"initial": get_state(model, data), "ctrl": [], "checkpoints": []}
+        self._times: list[float] = []
+        self._previous = None
+
+    def _callback(self, model, data) -> None:
+        if data._address != self.data._address:
+            return
+        if self._times and self._times[-1] == data.time:
+            self.trace["ctrl"][-1] = data.ctrl.tolist()
+        else:
+            self._times.append(float(data.time))
+            self.trace["ctrl"].append(data.ctrl.tolist())
+
+    def checkpoint(self, record: dict | None = None, **extra) -> None:
+        """Note the state now, after a student call described by ``record``."""
+        steps = int(round((self.data.time - self.trace["initial"][0]) / self.model.opt.timestep))
+        self.trace["checkpoints"].append({"steps": steps, "state": get_state(self.model, self.data),
+                                          "call": record, **extra})
+
+    def step(self, n: int) -> None:
+        """Simulate ``n`` steps with the commands as they are (the harness's own waiting)."""
+        mujoco.mj_step(self.model, self.data, nstep=n)
+
+    def __enter__(self) -> Recorder:
+        self._previous = mujoco.get_mjcb_control()
+        mujoco.set_mjcb_control(self._callback)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        mujoco.set_mjcb_control(self._previous)
+        # A step whose time is still current has not happened: drop its pending entry.
+        steps = int(round((self.data.time - self.trace["initial"][0]) / self.model.opt.timestep))
+        del self.trace["ctrl"][steps:]
+
+
+def scene(case: dict) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """Model and data of a case: its variant, started from its ``state`` if it has one."""
+    model = build_variant(variant_from(case))
+    data = mujoco.MjData(model)
+    if case.get("state") is not None:
+        set_state(model, data, case["state"])
+    else:
+        mujoco.mj_forward(model, data)
+    return model, data
+
+
+
+
+def quietly(fn, *args, **kwargs):
+    """``fn(*args, **kwargs)`` with its prints dropped (a passing test cell stays silent)."""
+    sink = io.StringIO()
+    with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+        return fn(*args, **kwargs)
+
+
+class Inputs:
+    """What the trusted side hands the recorders of one student: the cases and named data files.
+
+    Args:
+        cases: the hidden inputs, as JSON types.
+        folder: where the other files lie (the sandbox's read-only harness folder), or None.
+        files: name -> bytes, for files held in memory instead.
+    """
+
+    def __init__(self, cases: dict, folder: Path | None = None, files: dict[str, bytes] | None = None) -> None:
+        self.cases, self._folder, self._files = cases, folder, dict(files or {})
+
+    @classmethod
+    def from_folder(cls, folder: Path) -> Inputs:
+        """The inputs staged in ``folder`` (its ``cases.json`` and the files beside it)."""
+        return cls(json.loads((folder / "cases.json").read_text(encoding="utf-8")), folder)
+
+    def read(self, name: str) -> bytes:
+        """The bytes of the staged file ``name``; FileNotFoundError if the grader did not stage it (yet)."""
+        if name in self._files:
+            return self._files[name]
+        if self._folder is None:
+            raise FileNotFoundError(name)
+        return (self._folder / name).read_bytes()
+
+    def arrays(self, name: str) -> dict[str, np.ndarray]:
+        """The arrays of the staged ``.npz`` file ``name``."""
+        with np.load(io.BytesIO(self.read(name)), allow_pickle=False) as archive:
+            return {key: archive[key] for key in archive.files}
+
+    def definition(self, name: str, symbol: str):
+        """``symbol`` as defined by the staged Python source ``name`` (e.g. the course's controller)."""
+        namespace: dict = {"__name__": f"staged_{Path(name).stem}"}
+        exec(compile(self.read(name).decode("utf-8"), name, "exec"), namespace)  # code the grader staged
+        return namespace[symbol]
+
+
+def record_picks(pick, controller_cls, cases: list) -> dict:
+    """Traces of ``pick(controller, pre, grasp)`` on each case with a fresh ``controller_cls``, then a 1 s hold.
+
+    The hold is the grader's phase: the judge re-simulates it itself from the replayed state.
+    """
+    traces = []
+    for case in cases:
+        model, data = scene(case)
+        with Recorder(model, data) as rec:
+            controller = quietly(controller_cls, model, data)
+            rec.checkpoint(call(pick, controller, np.array(case["pre"]), np.array(case["grasp"])))
+            rec.step(int(round(HOLD_S / model.opt.timestep)))
+            rec.checkpoint(None)
+        traces.append(rec.trace)
+    return {"traces": traces}
