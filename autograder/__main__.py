@@ -27,7 +27,14 @@ from autograder.core import registry
 from autograder.core.assignment import REPO, Assignment
 from autograder.engine.sandbox import Limits
 
-DEMO = "lab07_01"  # the assignment whose demo class the demo command grades
+
+
+def demo_assignment() -> Assignment:
+    """The first declared assignment that bundles a demo class."""
+    with_demo = [a for a in registry.all_assignments() if a.demo_class and a.demo_dir is not None]
+    if not with_demo:
+        raise SystemExit("error: no declared assignment bundles a demo class")
+    return with_demo[0]
 
 
 def demo(out: Path, *, through_nbgrader: bool = False) -> int:
@@ -39,7 +46,7 @@ def demo(out: Path, *, through_nbgrader: bool = False) -> int:
     """
     import nbformat
 
-    assignment = registry.get(DEMO)
+    assignment = demo_assignment()
     if out.exists():
         shutil.rmtree(out)
     notebooks = sorted(assignment.demo_dir.glob("*.ipynb"))
