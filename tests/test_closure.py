@@ -1,5 +1,5 @@
 """Force closure: the reference's wrench cones on hand-computed cases and degenerate grasps, and epsilon
-against the push a simulated grasp withstands (autograder.closure)."""
+against the push a simulated grasp withstands (the extensions' closure oracle)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,13 @@ import numpy as np
 import pytest
 from scipy.stats import spearmanr
 
-from autograder.closure import grasp_closure, held, slip_force
-from autograder.reference_ext import closure, contact_wrenches, friction_cone, grasp_contacts
+from autograder.assignments.lab07_01_extensions.oracles.closure import grasp_closure, held, slip_force
+from autograder.assignments.lab07_01_extensions.reference import (
+    closure,
+    contact_wrenches,
+    friction_cone,
+    grasp_contacts,
+)
 from grasplab.grasps import Contact
 from grasplab.variants import SceneVariant, sample_variant
 

@@ -1,33 +1,29 @@
-"""autograder.ext_judge: the extensions' judges pass the reference, fail garbage without crashing, and see through
-a teleported box."""
+"""autograder.assignments.lab07_01_extensions.judges: the extensions' judges pass the reference, fail garbage
+without crashing, and see through a teleported box."""
 
 from __future__ import annotations
+
+import json
 
 import mujoco
 import pytest
 
-from autograder import ext_checks, ext_harness, ext_judge, reference, reference_ext
-from autograder.ext_cases import make_cases
-from autograder.judge import Fail
+from autograder.assignments.lab07_01_extensions import judges as ext_judges
+from autograder.assignments.lab07_01_extensions import recorders as ext_recorders
+from autograder.assignments.lab07_01_extensions import reference as reference_ext
+from autograder.assignments.lab07_01_extensions.cases import make_cases
+from autograder.core import registry
+from autograder.core.recording import Inputs
+from autograder.core.verdict import Fail, judge
 
-FUNCTIONS = {"synthesis": {"candidates": reference_ext.generate_candidates, "feasible": reference_ext.is_feasible,
-                           "ranking": reference_ext.rank_grasps},
-             "closure": {"contacts": reference_ext.grasp_contacts, "cone": reference_ext.friction_cone,
-                         "wrenches": reference_ext.contact_wrenches}}
+EXT = registry.get("lab07_01_extensions")
 
 
-def _reference_evidence(grade_id: str, cases: dict) -> dict:
-    """What the reference's code records for ``grade_id`` on ``cases``."""
-    part, what = grade_id.split("_", 1)
-    if part == "perception":
-        return ext_harness.record_perception(reference_ext.estimate_object_pose, cases)
-    if grade_id in ("closure_epsilon", "closure_degenerate"):
-        return ext_harness.record_closure(reference_ext.closure, cases, what)
-    if grade_id == "reactive_slip":
-        return ext_harness.record_reactive_slip(reference_ext.slip_speed, cases)
-    if part == "reactive":
-        return ext_harness.record_reactive_picks(reference_ext.reactive_pick, reference.GripperController, cases, what)
-    return getattr(ext_harness, f"record_{grade_id}")(FUNCTIONS[part][what], cases)
+def _reference_evidence(grade_id: str, inputs: Inputs) -> dict:
+    """What the reference's code records for ``grade_id``, with the recorder and options its cell declares."""
+    cell = EXT.cell(grade_id)
+    recorder = getattr(ext_recorders, cell.recorder)
+    return recorder(getattr(reference_ext, cell.function), inputs, **cell.options)
 
 
 def _garbage(grade_id: str, cases: dict) -> list:
@@ -50,24 +46,33 @@ def cases():
     return make_cases("judge-tests")
 
 
-@pytest.mark.parametrize("grade_id", sorted(ext_judge.JUDGES))
+@pytest.fixture(scope="module")
+def inputs(cases):
+    """What the kernel is handed for ``cases``: the staged data and the late files (the course's controller)."""
+    files = EXT.kernel_inputs(cases)
+    files.update({name: make() for name, make in EXT.late_files.items()})
+    return Inputs(json.loads(files["cases.json"]), files=files)
+
+
+@pytest.mark.parametrize("grade_id", sorted(ext_judges.JUDGES))
 def test_garbage_evidence_fails_with_a_message_and_never_crashes(cases, grade_id):
     """Does every judge turn unreadable evidence, of the wrong length or with nonsense values (NaN, wrong types
     and shapes, errors without text), into a Fail with a message, never into an exception of another kind?"""
     for evidence in (None, 3, "x", [], {}, {"outputs": None}, *_garbage(grade_id, cases)):
         with pytest.raises(Fail) as failed:
-            ext_judge.JUDGES[grade_id](cases, evidence)
+            ext_judges.JUDGES[grade_id](cases, evidence)
         assert str(failed.value), (grade_id, evidence)
 
 
-@pytest.mark.parametrize("grade_id", sorted(ext_judge.JUDGES))
-def test_the_reference_passes(cases, grade_id):
+@pytest.mark.parametrize("grade_id", sorted(ext_judges.JUDGES))
+def test_the_reference_passes(cases, inputs, grade_id):
     """Does the reference's own evidence pass each of the 14 judges, on this student's cases?"""
-    verdict = ext_judge.judge(grade_id, cases, _reference_evidence(grade_id, cases))
+    assert len(ext_judges.JUDGES) == 14
+    verdict = judge(grade_id, cases, _reference_evidence(grade_id, inputs), EXT.judges)
     assert verdict.passed, verdict.message
 
 
-def test_a_teleported_box_scores_nothing(cases):
+def test_a_teleported_box_scores_nothing(cases, inputs):
     """If reactive_pick lifts the box by writing its position, does the replay catch it and fail the cell?"""
     def teleport(controller, pre_grasp, grasp, lift_height=0.15):
         model, data = controller.model, controller.data
@@ -77,12 +82,6 @@ def test_a_teleported_box_scores_nothing(cases):
         mujoco.mj_forward(model, data)
         return True
 
-    evidence = ext_harness.record_reactive_picks(teleport, reference.GripperController, cases, "holds")
-    verdict = ext_judge.judge("reactive_holds", cases, evidence)
+    evidence = ext_recorders.record_reactive_picks(teleport, inputs, key="holds")
+    verdict = judge("reactive_holds", cases, evidence, EXT.judges)
     assert not verdict.passed and "diverged from a replay" in verdict.message
-
-
-def test_a_failing_check_raises_the_judges_message():
-    """Does a check raise AssertionError carrying the judge's explanation, for nbgrader to show?"""
-    with pytest.raises(AssertionError, match="must be a numeric array with 3 columns"):
-        ext_checks.check_closure_cone(lambda normal, mu, m=8: "not an array")

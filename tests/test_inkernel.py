@@ -1,6 +1,7 @@
-"""autograder.checks: the hidden tests pass the reference and fail wrong answers.
+"""autograder.engine.inkernel: the hidden tests, run in the instructor's own kernel, pass the reference and fail
+wrong answers; without the debugging flag they refuse and say how to grade instead.
 
-Every check is run on the reference (it must pass) and on at least one wrong implementation
+Every graded cell is checked on the reference (it must pass) and on at least one wrong implementation
 (it must raise AssertionError with a message that says what was measured).
 """
 
@@ -9,17 +10,58 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from autograder import checks, reference
+from autograder.assignments.lab07_01 import reference
+from autograder.core import registry
+from autograder.engine import inkernel
+
+LAB = registry.get("lab07_01")
+
+
+@pytest.fixture(autouse=True)
+def _in_kernel_checks_on(monkeypatch):
+    monkeypatch.setenv(inkernel.FLAG, "1")
+
+
+def check(grade_id: str, fn) -> None:
+    """The hidden test of the main lab's cell ``grade_id`` on ``fn``."""
+    inkernel.check("lab07_01", grade_id, fn)
+
+
+@pytest.mark.parametrize(("assignment_id", "grade_id"), [("lab07_01", "pose_position"),
+                                                      ("lab07_01_extensions", "closure_cone")])
+@pytest.mark.parametrize("flag", [None, "0", "yes"])
+def test_without_the_flag_a_check_refuses_and_says_how_to_grade(monkeypatch, assignment_id, grade_id, flag):
+    """Unless GRASPLAB_IN_KERNEL_CHECKS=1, does a hidden test refuse before calling the student's code, naming
+    the flag and both ways to grade the assignment (nbgrader autograde and python -m autograder grade)?"""
+    if flag is None:
+        monkeypatch.delenv(inkernel.FLAG, raising=False)
+    else:
+        monkeypatch.setenv(inkernel.FLAG, flag)
+    called = []
+    with pytest.raises(inkernel.InKernelChecksOff) as refused:
+        inkernel.check(assignment_id, grade_id, lambda *args, **kwargs: called.append(args))
+    message = str(refused.value)
+    assert "GRASPLAB_IN_KERNEL_CHECKS=1" in message and grade_id in message, message
+    assert f"nbgrader autograde {assignment_id}" in message, message
+    assert f"python -m autograder grade {assignment_id}" in message, message
+    assert called == []
+
+
+def test_the_first_check_says_on_stdout_that_it_runs_unsandboxed(monkeypatch, capsys):
+    """Does the first in-kernel check print a one-line notice naming the flag on stdout, and later ones nothing?"""
+    monkeypatch.setattr(inkernel, "_ANNOUNCED", [])
+    check("pose_position", reference.generate_top_grasp)
+    first = capsys.readouterr()
+    assert first.out.count("\n") == 1 and inkernel.FLAG in first.out and "unsandboxed" in first.out, first.out
+    check("pose_width", reference.generate_top_grasp)
+    assert capsys.readouterr().out == ""
 
 
 def test_reference_passes_every_check():
     """Does the reference solution pass all fourteen hidden checks?"""
-    impl = {"pose": reference.generate_top_grasp, "control": reference.GripperController,
-            "pick": reference.execute_pick, "metrics": reference.evaluate_grasp_quality}
-    names = [n for n in dir(checks) if n.startswith("check_")]
-    assert len(names) == 14
-    for name in names:
-        getattr(checks, name)(impl[name.split("_")[1]])
+    assert len(LAB.cells) == 14
+    for cell in LAB.cells:
+        check(cell.grade_id, getattr(reference, cell.function))
 
 
 def negated_quaternions(*args, **kwargs):
@@ -31,8 +73,8 @@ def negated_quaternions(*args, **kwargs):
 
 def test_q_and_minus_q_and_the_mirrored_jaw_all_pass():
     """Are -q, and the jaw turned by 180 deg about its approach axis, accepted as the same grasp?"""
-    checks.check_pose_orientation(negated_quaternions)
-    checks.check_pose_position(negated_quaternions)
+    check("pose_orientation", negated_quaternions)
+    check("pose_position", negated_quaternions)
 
 
 def handout_top_grasp(object_pos, object_size, gripper_height=0.1):
@@ -49,18 +91,18 @@ def unnormalised(*args, **kwargs):
     return pre, np.concatenate([grasp[:3], [0.0, 0.707, 0.0, 0.0]]), width
 
 
-@pytest.mark.parametrize(("check", "wrong", "message"), [
-    (checks.check_pose_position, hard_coded_top_grasp, "mm from where it should be"),
-    (checks.check_pose_width, hard_coded_top_grasp, "gripper_width"),
-    (checks.check_pose_orientation, unnormalised, "unit quaternion"),
-    (checks.check_pose_orientation, lambda *a: (np.zeros(7), np.zeros(7), 0.05), "norm"),
-    (checks.check_pose_position, lambda *a: (1, 2), "must return"),
-    (checks.check_pose_position, lambda *a: ([1, 2, 3], np.zeros(7), 0.05), "7 finite numbers"),
+@pytest.mark.parametrize(("grade_id", "wrong", "message"), [
+    ("pose_position", hard_coded_top_grasp, "mm from where it should be"),
+    ("pose_width", hard_coded_top_grasp, "gripper_width"),
+    ("pose_orientation", unnormalised, "unit quaternion"),
+    ("pose_orientation", lambda *a: (np.zeros(7), np.zeros(7), 0.05), "norm"),
+    ("pose_position", lambda *a: (1, 2), "must return"),
+    ("pose_position", lambda *a: ([1, 2, 3], np.zeros(7), 0.05), "7 finite numbers"),
 ])
-def test_wrong_poses_fail_with_a_measurement(check, wrong, message):
+def test_wrong_poses_fail_with_a_measurement(grade_id, wrong, message):
     """Does each pose check reject a wrong or hard-coded answer, saying what it measured?"""
     with pytest.raises(AssertionError, match=message):
-        check(wrong)
+        check(grade_id, wrong)
 
 
 class NoForce(reference.GripperController):
@@ -94,18 +136,18 @@ class WrongReader(reference.GripperController):
         return float(self.data.qpos[self.finger_qpos_adr[0]])
 
 
-@pytest.mark.parametrize(("check", "wrong", "message"), [
-    (checks.check_control_force, NoForce, "within 10%"),
-    (checks.check_control_force, HandoutClose, "within 10%"),
-    (checks.check_control_reach, Lying, "from the target"),
-    (checks.check_control_reach, Pessimist, "returned False"),
-    (checks.check_control_width, WholeWidthPerFinger, "open"),
-    (checks.check_control_width, WrongReader, "get_width"),
+@pytest.mark.parametrize(("grade_id", "wrong", "message"), [
+    ("control_force", NoForce, "within 10%"),
+    ("control_force", HandoutClose, "within 10%"),
+    ("control_reach", Lying, "from the target"),
+    ("control_reach", Pessimist, "returned False"),
+    ("control_width", WholeWidthPerFinger, "open"),
+    ("control_width", WrongReader, "get_width"),
 ])
-def test_wrong_controllers_fail_with_a_measurement(check, wrong, message):
+def test_wrong_controllers_fail_with_a_measurement(grade_id, wrong, message):
     """Does each control check reject a controller that is wrong in its one respect?"""
     with pytest.raises(AssertionError, match=message):
-        check(wrong)
+        check(grade_id, wrong)
 
 
 def pick_without_closing(controller, pre_grasp, grasp, lift_height=0.15):
@@ -149,27 +191,27 @@ def one_finger_pick(controller, pre_grasp, grasp, lift_height=0.15):
     return reference.execute_pick(controller, pre_grasp, grasp, lift_height)
 
 
-@pytest.mark.parametrize(("check", "wrong", "message"), [
-    (checks.check_pick_lift, pick_without_closing, "at least 5 cm"),
-    (checks.check_pick_lift, pick_that_lies, "returned False"),
-    (checks.check_pick_lift, pick_that_raises, "RuntimeError: boom"),
-    (checks.check_pick_hold, pick_then_let_go, "sank"),
-    (checks.check_pick_table, pick_that_scrapes_the_table, "touched the table"),
-    (checks.check_pick_contacts, pick_without_closing, "at least 5 cm"),
+@pytest.mark.parametrize(("grade_id", "wrong", "message"), [
+    ("pick_lift", pick_without_closing, "at least 5 cm"),
+    ("pick_lift", pick_that_lies, "returned False"),
+    ("pick_lift", pick_that_raises, "RuntimeError: boom"),
+    ("pick_hold", pick_then_let_go, "sank"),
+    ("pick_table", pick_that_scrapes_the_table, "touched the table"),
+    ("pick_contacts", pick_without_closing, "at least 5 cm"),
 ])
-def test_wrong_picks_fail_with_a_measurement(check, wrong, message):
+def test_wrong_picks_fail_with_a_measurement(grade_id, wrong, message):
     """Does each pick check reject a pick that fails in its respect?"""
     with pytest.raises(AssertionError, match=message):
-        check(wrong)
+        check(grade_id, wrong)
 
 
 def test_pick_contacts_needs_both_fingers(monkeypatch):
-    """If only one pad touched the lifted object, would check_pick_contacts fail?"""
-    from autograder import judge
+    """If only one pad touched the lifted object, would the pick_contacts check fail?"""
+    from autograder.core import picks
 
-    monkeypatch.setattr(judge, "pad_normal_forces", lambda model, data: np.array([30.0, 0.0]))
+    monkeypatch.setattr(picks, "pad_normal_forces", lambda model, data: np.array([30.0, 0.0]))
     with pytest.raises(AssertionError, match="both finger pads"):
-        checks.check_pick_contacts(one_finger_pick)
+        check("pick_contacts", one_finger_pick)
 
 
 def handout_metrics(model, data, object_body_id):
@@ -200,20 +242,20 @@ def _tweak(key, fn):
     return metrics
 
 
-@pytest.mark.parametrize(("check", "wrong", "message"), [
-    (checks.check_metrics_contacts, handout_metrics, "only those count"),
-    (checks.check_metrics_force, handout_metrics, "total_force"),
-    (checks.check_metrics_force, _tweak("total_force", lambda f: 0.5 * f), "total_force"),
-    (checks.check_metrics_span, _tweak("contact_span", lambda s: s + 0.01), "contact_span"),
-    (checks.check_metrics_score, _tweak("quality_score", lambda s: 1.0), "quality_score"),
-    (checks.check_metrics_contacts, _tweak("contact_points", lambda p: [x + 0.001 for x in p]), "differ"),
-    (checks.check_metrics_contacts, lambda *a: [1, 2], "must return a dict"),
-    (checks.check_metrics_contacts, lambda *a: {"n_contacts": 0}, "lacks the keys"),
+@pytest.mark.parametrize(("grade_id", "wrong", "message"), [
+    ("metrics_contacts", handout_metrics, "only those count"),
+    ("metrics_force", handout_metrics, "total_force"),
+    ("metrics_force", _tweak("total_force", lambda f: 0.5 * f), "total_force"),
+    ("metrics_span", _tweak("contact_span", lambda s: s + 0.01), "contact_span"),
+    ("metrics_score", _tweak("quality_score", lambda s: 1.0), "quality_score"),
+    ("metrics_contacts", _tweak("contact_points", lambda p: [x + 0.001 for x in p]), "differ"),
+    ("metrics_contacts", lambda *a: [1, 2], "must return a dict"),
+    ("metrics_contacts", lambda *a: {"n_contacts": 0}, "lacks the keys"),
 ])
-def test_wrong_metrics_fail_with_a_measurement(check, wrong, message):
+def test_wrong_metrics_fail_with_a_measurement(grade_id, wrong, message):
     """Does each metric check reject a metric that is wrong in its respect?"""
     with pytest.raises(AssertionError, match=message):
-        check(wrong)
+        check(grade_id, wrong)
 
 
 def test_checks_write_nothing_to_stderr(capfd):
@@ -224,6 +266,12 @@ def test_checks_write_nothing_to_stderr(capfd):
         print("debug", file=sys.stderr)
         return reference.generate_top_grasp(*args, **kwargs)
 
-    checks.check_pose_position(noisy)
-    checks.check_pick_lift(reference.execute_pick)
+    check("pose_position", noisy)
+    check("pick_lift", reference.execute_pick)
     assert capfd.readouterr().err == ""
+
+
+def test_a_failing_extension_check_raises_the_judges_message():
+    """Does an extensions check raise AssertionError carrying the judge's explanation, for nbgrader to show?"""
+    with pytest.raises(AssertionError, match="must be a numeric array with 3 columns"):
+        inkernel.check("lab07_01_extensions", "closure_cone", lambda normal, mu, m=8: "not an array")

@@ -1,5 +1,5 @@
 """Perception: the reference estimates a box's pose and size from the top camera's depth and segmentation
-images (autograder.perception renders them and measures the errors)."""
+images (the extensions' perception oracle renders them and measures the errors)."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from autograder import reference
-from autograder.perception import observe, pose_errors
-from autograder.reference_ext import estimate_object_pose, min_area_rectangle
+from autograder.assignments.lab07_01 import reference
+from autograder.assignments.lab07_01_extensions.oracles.perception import observe, pose_errors
+from autograder.assignments.lab07_01_extensions.reference import estimate_object_pose, min_area_rectangle
 from grasplab.variants import SceneVariant, sample_variant
 
 

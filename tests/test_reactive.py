@@ -6,7 +6,9 @@ import mujoco
 import numpy as np
 from scipy.stats import fisher_exact
 
-from autograder import reactive, reference, reference_ext
+from autograder.assignments.lab07_01 import reference
+from autograder.assignments.lab07_01_extensions import reference as reference_ext
+from autograder.assignments.lab07_01_extensions.oracles import reactive
 from grasplab.variants import SceneVariant, build_variant
 
 N_TRIALS = 20

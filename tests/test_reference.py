@@ -1,4 +1,4 @@
-"""autograder.reference: the same code as the notebook's solution cells, and it really grasps."""
+"""autograder.assignments.lab07_01.reference: the same code as the notebook's solution cells, and it really grasps."""
 
 from __future__ import annotations
 
@@ -7,18 +7,22 @@ import inspect
 import nbformat
 import numpy as np
 
-from autograder import harness, judge, reference
-from autograder.casegen import variant_dict
-from autograder.mutants import SOURCE
+from autograder.assignments.lab07_01 import reference
+from autograder.assignments.lab07_01.cases import variant_dict
+from autograder.assignments.lab07_01.recorders import record_pick
+from autograder.core import registry
+from autograder.core.recording import Inputs
+from autograder.core.verdict import judge
 from grasplab.variants import sample_variant
 from helpers import definitions
 
 N_SCENES = 100
+LAB = registry.get("lab07_01")
 
 
 def test_notebook_solutions_are_the_reference_module():
-    """Is every function and class in the notebook's solution cells identical to autograder.reference?"""
-    nb = nbformat.read(SOURCE, as_version=4)
+    """Is every function and class in the notebook's solution cells identical to the lab's reference module?"""
+    nb = nbformat.read(LAB.source, as_version=4)
     module = definitions(inspect.getsource(reference))
     seen = set()
     for cell in nb.cells:
@@ -27,7 +31,8 @@ def test_notebook_solutions_are_the_reference_module():
             continue
         for name, dump in definitions(cell.source).items():
             where = f"notebook cell {meta['grade_id']}"
-            assert dump == module.get(name), f"{where} defines {name} unlike autograder/reference.py"
+            assert dump == module.get(name), (f"{where} defines {name} unlike "
+                                              "autograder/assignments/lab07_01/reference.py")
             seen.add(name)
     assert seen == set(module), f"defined in only one of the two: {sorted(set(module) ^ seen)}"
 
@@ -35,14 +40,15 @@ def test_notebook_solutions_are_the_reference_module():
 def test_reference_pick_is_robust():
     """Does the reference top-grasp pick lift and hold the box, between both fingers and off the
     table, in at least 98 of 100 randomized scenes (judged from a replay, as grading does)?"""
+    controller = {name: make() for name, make in LAB.late_files.items()}
     failures = []
     for seed in range(N_SCENES):
         variant = sample_variant(np.random.default_rng(seed))
         pre, grasp, _ = reference.generate_top_grasp(variant.position, np.array(variant.half_size))
         cases = {"pick": [{"variant": variant_dict(variant), "pre": pre.tolist(), "grasp": grasp.tolist()}]}
-        evidence = harness.record_pick(reference.execute_pick, reference.GripperController, cases)
+        evidence = record_pick(reference.execute_pick, Inputs(cases, files=controller))
         grade_ids = ("pick_lift", "pick_hold", "pick_contacts", "pick_table")
-        verdicts = [judge.judge(gid, cases, evidence) for gid in grade_ids]
+        verdicts = [judge(gid, cases, evidence, LAB.judges) for gid in grade_ids]
         if not all(v.passed for v in verdicts):
             failures.append((seed, variant, [v.message for v in verdicts if not v.passed]))
     rate = 1 - len(failures) / N_SCENES

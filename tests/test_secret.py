@@ -1,4 +1,4 @@
-"""autograder.cases: hidden-case seeds from the course secret."""
+"""autograder.core.secret: hidden-case seeds from the course secret."""
 
 from __future__ import annotations
 
@@ -6,27 +6,27 @@ from pathlib import Path
 
 import pytest
 
-from autograder import cases
+from autograder.core import secret
 
 
 def test_same_inputs_give_the_same_seed():
     """Is a regrade deterministic: same secret, student and purpose, same seed?"""
-    assert cases.case_seed("lab07_01", "pose", student="s1") == cases.case_seed("lab07_01", "pose", student="s1")
+    assert secret.case_seed("lab07_01", "pose", student="s1") == secret.case_seed("lab07_01", "pose", student="s1")
 
 
 def test_students_purposes_and_assignments_get_different_seeds():
     """Do two students, two purposes or two assignments draw different cases?"""
-    base = cases.case_seed("lab07_01", "pose", student="s1")
-    assert base != cases.case_seed("lab07_01", "pose", student="s2")
-    assert base != cases.case_seed("lab07_01", "pick", student="s1")
-    assert base != cases.case_seed("lab07_01_extensions", "pose", student="s1")
+    base = secret.case_seed("lab07_01", "pose", student="s1")
+    assert base != secret.case_seed("lab07_01", "pose", student="s2")
+    assert base != secret.case_seed("lab07_01", "pick", student="s1")
+    assert base != secret.case_seed("lab07_01_extensions", "pose", student="s1")
 
 
 def test_the_secret_changes_every_seed(monkeypatch):
     """Does another secret give other cases, so nobody can predict them without it?"""
-    before = cases.case_seed("lab07_01", "pose", student="s1")
+    before = secret.case_seed("lab07_01", "pose", student="s1")
     monkeypatch.setenv("GRASPLAB_COURSE_SECRET", "another secret")
-    assert cases.case_seed("lab07_01", "pose", student="s1") != before
+    assert secret.case_seed("lab07_01", "pose", student="s1") != before
 
 
 def test_secret_sources_in_order(monkeypatch, tmp_path):
@@ -34,11 +34,11 @@ def test_secret_sources_in_order(monkeypatch, tmp_path):
     secret_file = tmp_path / "secret"
     monkeypatch.setenv("GRASPLAB_SECRET_FILE", str(secret_file))
     monkeypatch.delenv("GRASPLAB_COURSE_SECRET")
-    assert cases.secret_source() == "development" and cases.course_secret() == cases.DEV_SECRET.encode()
+    assert secret.secret_source() == "development" and secret.course_secret() == secret.DEV_SECRET.encode()
     secret_file.write_text("from-file\n")
-    assert cases.secret_source() == "file" and cases.course_secret() == b"from-file"
+    assert secret.secret_source() == "file" and secret.course_secret() == b"from-file"
     monkeypatch.setenv("GRASPLAB_COURSE_SECRET", "from-env")
-    assert cases.secret_source() == "env" and cases.course_secret() == b"from-env"
+    assert secret.secret_source() == "env" and secret.course_secret() == b"from-env"
 
 
 @pytest.mark.parametrize(("path", "student"), [
@@ -49,4 +49,4 @@ def test_secret_sources_in_order(monkeypatch, tmp_path):
 def test_student_id_comes_from_nbgraders_layout(path, student, monkeypatch):
     """Is the student read off nbgrader's autograded/<student>/<assignment> folder?"""
     monkeypatch.delenv("GRASPLAB_STUDENT_ID", raising=False)
-    assert cases.student_id(Path(path)) == student
+    assert secret.student_id(Path(path)) == student

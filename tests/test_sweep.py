@@ -9,8 +9,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from autograder import reference, reference_ext
-from autograder.sweep import reference_sweep
+from autograder.assignments.lab07_01 import reference
+from autograder.assignments.lab07_01_extensions import reference as reference_ext
+from autograder.assignments.lab07_01_extensions.study import reference_sweep
 from grasplab import sweep
 from grasplab.variants import SceneVariant, build_variant
 

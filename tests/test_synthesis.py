@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 from scipy.stats import fisher_exact
 
-from autograder import ext_cases, reference_ext, synthesis
-from autograder.harness import variant_from
+from autograder.assignments.lab07_01_extensions import cases as ext_cases
+from autograder.assignments.lab07_01_extensions import reference as reference_ext
+from autograder.assignments.lab07_01_extensions.oracles import synthesis
+from autograder.core.recording import variant_from
 from grasplab.grasps import Grasp
 from grasplab.variants import SHAPES, SceneVariant, build_variant
 
@@ -42,7 +44,7 @@ def test_top_ranked_grasp_beats_a_random_feasible_one():
 @pytest.mark.parametrize("shape", SHAPES)
 def test_every_shape_gets_all_kinds_of_candidates(shape):
     """For each shape, are there 12 top and 4 side candidates, some of them feasible, all aimed at the object?"""
-    from autograder.ext_judge import _candidate_problem
+    from autograder.assignments.lab07_01_extensions.judges import _candidate_problem
 
     variant = synthesis.sample_object(np.random.default_rng(3), shape)
     candidates, ranked = _ranked(variant)

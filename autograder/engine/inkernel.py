@@ -14,12 +14,12 @@ import os
 
 from autograder.core import kernel, registry
 from autograder.core.recording import Inputs
-from autograder.core.secret import student_id
+from autograder.core.secret import course_secret, student_id
 from autograder.core.verdict import judge
 
 FLAG = "GRASPLAB_IN_KERNEL_CHECKS"
-_RECORDED: dict[tuple[str, object], dict] = {}  # keyed by the student's function itself, which keeps it alive
-_INPUTS: dict[tuple[str, str], Inputs] = {}
+_RECORDED: dict[tuple[str, str, bytes, object], dict] = {}  # keyed by the student's function itself, which keeps it alive
+_INPUTS: dict[tuple[str, str, bytes], Inputs] = {}
 _ANNOUNCED: list[bool] = []
 
 
@@ -45,12 +45,13 @@ def check(assignment_id: str, grade_id: str, fn) -> None:
     assignment = registry.get(assignment_id)
     student = student_id()
     cases = assignment.make_cases(student)
-    if (assignment_id, student) not in _INPUTS:
+    key = (assignment_id, student, course_secret())  # the cases depend on all three
+    if key not in _INPUTS:
         files = assignment.kernel_inputs(cases)
         files.update({name: make() for name, make in assignment.late_files.items()})
-        _INPUTS[assignment_id, student] = Inputs(json.loads(files["cases.json"]), files=files)
-    done = _RECORDED.setdefault((assignment_id, fn), {})
-    evidence = kernel.run_recorder(assignment.plan(), grade_id, fn, _INPUTS[assignment_id, student], done)
+        _INPUTS[key] = Inputs(json.loads(files["cases.json"]), files=files)
+    done = _RECORDED.setdefault((*key, fn), {})
+    evidence = kernel.run_recorder(assignment.plan(), grade_id, fn, _INPUTS[key], done)
     verdict = judge(grade_id, cases, evidence, assignment.judges)
     if not verdict.passed:
         raise AssertionError(verdict.message)
