@@ -28,7 +28,6 @@ from autograder.core.assignment import REPO, Assignment
 from autograder.engine.sandbox import Limits
 
 
-
 def demo_assignment() -> Assignment:
     """The first declared assignment that bundles a demo class."""
     with_demo = [a for a in registry.all_assignments() if a.demo_class and a.demo_dir is not None]

@@ -18,7 +18,8 @@ from autograder.core.secret import course_secret, student_id
 from autograder.core.verdict import judge
 
 FLAG = "GRASPLAB_IN_KERNEL_CHECKS"
-_RECORDED: dict[tuple[str, str, bytes, object], dict] = {}  # keyed by the student's function itself, which keeps it alive
+# keyed by (assignment, student, secret) and the student's function itself, which keeps it alive
+_RECORDED: dict[tuple[str, str, bytes, object], dict] = {}
 _INPUTS: dict[tuple[str, str, bytes], Inputs] = {}
 _ANNOUNCED: list[bool] = []
 
