@@ -89,9 +89,10 @@ def suggest_quality(assignment: Assignment, root: Path) -> int:
     if assignment.quality_cell is None:
         print(f"error: {assignment.id} has no hand-graded Code Quality cell to suggest a score for", file=sys.stderr)
         return 2
+    out_of = sum(c.points for c in assignment.manual_criteria)
     for student, grade in gradebook.suggest_quality(root, assignment).items():
         kept = f" (kept the instructor's {grade.points:g})" if grade.kept else ""
-        print(f"{student}: Code Quality suggested {grade.suggested:g}{kept}")
+        print(f"{student}: Code Quality suggested {grade.suggested:g} / {out_of:g}{kept}")
     return 0
 
 

@@ -1,4 +1,4 @@
-"""python -m autograder grade: the demo class through the sandboxed batch grader."""
+"""python -m autograder grade: the demo class through the sandboxed batch grader, and the tables it writes."""
 
 from __future__ import annotations
 
@@ -13,11 +13,89 @@ import nbformat
 import pytest
 from nbgrader.api import Gradebook
 
-from autograder import mutants, quality
-from autograder.demo import SUBMISSIONS
+from autograder.core import registry
+from autograder.core.verdict import Verdict
+from autograder.engine import batch, quality, report
+from autograder.engine.assemble import KERNEL_MODULE
+from autograder.engine.worker import summarize
 from helpers import REPO
 
-pytestmark = pytest.mark.slow
+LAB = registry.get("lab07_01")
+EXT = registry.get("lab07_01_extensions")
+SUBMISSIONS = LAB.demo_dir
+TEMPLATE = nbformat.read(LAB.release, as_version=4)
+
+
+# -- what the batch grader's tables take from the assignment's declaration -------------------
+
+
+def _results(assignment) -> list[dict]:
+    """ben passed every check; ann's notebook could not be read. In the lab, ben's Code Quality stands at 7."""
+    ben = summarize(assignment, "ben", "ok", "", {g: Verdict(g, True) for g in assignment.cell_points()})
+    if assignment.quality_cell is not None:
+        ben["quality"] = {"points": 7.0, "suggested": 7.0, "comment": "", "kept": False}
+    return [ben, summarize(assignment, "ann", "invalid", "ann.ipynb is empty", {})]
+
+
+@pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
+def test_csv_columns_are_the_declared_criteria(assignment):
+    """Are each assignment's grades.csv columns the student, its declared criteria in order, quality, total,
+    status and message?"""
+    criteria = tuple(c.name for c in assignment.auto_criteria)
+    assert batch.csv_columns(assignment) == ("student_id", *criteria, "quality", "total", "status", "message")
+
+
+def test_csv_columns_of_the_lab_and_the_extensions():
+    """Are the lab's criteria columns pose, control, pick, metrics, and the extensions' synthesis, perception,
+    closure, reactive?"""
+    assert batch.csv_columns(LAB)[1:5] == ("pose", "control", "pick", "metrics")
+    assert batch.csv_columns(EXT) == ("student_id", "synthesis", "perception", "closure", "reactive", "quality",
+                                      "total", "status", "message")
+
+
+@pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
+def test_grades_csv_rows_follow_the_declaration_and_read_back(tmp_path, assignment):
+    """Does grades.csv hold one row per student, sorted, with each declared criterion's points, the gradebook's
+    Code Quality (blank where there is none) in the total, and is it read back by the report as this assignment?"""
+    path = batch.write_grades(assignment, _results(assignment), tmp_path / "grades.csv")
+    rows = list(csv.DictReader(path.open(encoding="utf-8")))
+    assert tuple(rows[0]) == batch.csv_columns(assignment)
+    assert [r["student_id"] for r in rows] == ["ann", "ben"]
+    ann, ben = rows
+    assert {c.name: ben[c.name] for c in assignment.auto_criteria} == {c.name: f"{c.points:g}"
+                                                                       for c in assignment.auto_criteria}
+    quality_points = 7.0 if assignment.quality_cell is not None else 0.0
+    assert ben["quality"] == (f"{quality_points:g}" if assignment.quality_cell is not None else "")
+    assert ben["total"] == f"{assignment.auto_points + quality_points:g}" and ben["status"] == "ok"
+    assert (ann["total"], ann["quality"], ann["status"], ann["message"]) == ("0", "", "invalid", "ann.ipynb is empty")
+    read, _ = report.read_grades(path)
+    assert read is assignment
+
+
+@pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
+def test_summary_tables_max_row_is_the_rubric(assignment):
+    """Is the summary table's (max) row each declared criterion's points, the autograded sum, the hand-graded
+    points (only where the rubric has some) and the rubric's total?"""
+    lines = batch.summary_table(assignment, _results(assignment)).splitlines()
+    names = [c.name for c in assignment.auto_criteria]
+    assert lines[0].split() == ["student_id", *names, "auto", "quality", "total", "status"]
+    manual = [f"{c.points:g}" for c in assignment.manual_criteria]
+    assert lines[1].split() == ["(max)", *(f"{c.points:g}" for c in assignment.auto_criteria),
+                                f"{assignment.auto_points:g}", *manual, f"{assignment.total_points:g}"]
+    assert [line.split()[0] for line in lines[2:]] == ["ann", "ben", "(mean)"]
+
+
+def test_summary_table_of_the_extensions_has_no_quality_number():
+    """Is the extensions' (max) row 25 per criterion and 100 with no Code Quality number, and the lab's 90 + 10?"""
+    ext = batch.summary_table(EXT, _results(EXT)).splitlines()
+    assert ext[1].split() == ["(max)", "25", "25", "25", "25", "100", "100"]
+    assert ext[3].split() == ["ben", "25", "25", "25", "25", "100", "100", "ok"], "no quality for ben either"
+    lab = batch.summary_table(LAB, _results(LAB)).splitlines()
+    assert lab[1].split() == ["(max)", "20", "25", "25", "20", "90", "10", "100"]
+    assert lab[3].split() == ["ben", "20", "25", "25", "20", "90", "7", "97", "ok"]
+
+
+# -- the demo class through the sandbox ------------------------------------------------------
 
 
 def _grade(out, course, *extra):
@@ -35,20 +113,23 @@ def graded(tmp_path_factory):
     return base, first, second
 
 
+@pytest.mark.slow
 def test_demo_class_scores_through_the_sandbox(graded):
     """Does every demo student get their expected per-criterion scores, with exit status 0?"""
     base, first, _ = graded
     assert first.returncode == 0, first.stderr[-3000:]
     rows = {r["student_id"]: r for r in csv.DictReader((base / "out" / "grades.csv").open())}
-    for student in mutants.DEMO_CLASS:
-        want = mutants.expected_scores(student)
+    assert len(LAB.demo_class) == 5
+    for student in LAB.demo_class:
+        want = LAB.expected_scores(student)
         got = {c: float(rows[student.name][c]) for c in want}
         assert got == want, student.name
         assert rows[student.name]["status"] == "ok"
-        suggested = quality.suggest(nbformat.read(SUBMISSIONS / f"{student.name}.ipynb", as_version=4)).points
+        suggested = quality.suggest(nbformat.read(SUBMISSIONS / f"{student.name}.ipynb", as_version=4), TEMPLATE).points
         assert float(rows[student.name]["quality"]) == suggested, student.name
 
 
+@pytest.mark.slow
 def test_one_and_two_workers_give_byte_identical_grades(graded, tmp_path):
     """Does regrading with 1 worker instead of 2 give the very same grades.csv, byte for byte?"""
     base, first, second = graded
@@ -61,6 +142,7 @@ def test_one_and_two_workers_give_byte_identical_grades(graded, tmp_path):
     assert (tmp_path / "out" / "grades.csv").read_bytes() == (base / "out" / "grades.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_gradebook_has_one_submission_per_student_with_the_scores(graded):
     """After two gradings, does the gradebook hold each student once, with the CSV's scores?"""
     base, _, _ = graded
@@ -72,18 +154,21 @@ def test_gradebook_has_one_submission_per_student_with_the_scores(graded):
             assert sub.score == float(rows[sub.student.id]["total"])
 
 
+@pytest.mark.slow
 def test_feedback_pages_show_results_but_no_test_code(graded):
     """Is there a feedback page per student with measured values and frames, and no hidden test code?"""
     base, _, _ = graded
     page = (base / "out" / "feedback" / "carol_never_converges.html").read_text()
     assert "Gripper Control: 15 / 25" in page and "allowed" in page
     assert "handed in without rendered frames" in page, "the bundled submissions carry no outputs"
-    for secret in ("checks.check_", "BEGIN HIDDEN TESTS", "autograder_harness", "def judge"):
+    for secret in ("checks.check_", "inkernel", "BEGIN HIDDEN TESTS", "autograder_harness", KERNEL_MODULE,
+                   "def judge"):
         assert secret not in page
     bob = (base / "out" / "feedback" / "bob_top_grasp_only.html").read_text()
     assert "Autograded: <b>20 / 90</b>" in bob
 
 
+@pytest.mark.slow
 def test_refuses_without_bubblewrap(tmp_path):
     """Without bwrap on PATH, does the grader refuse and say how to install it or opt out?"""
     env_path = "/nonexistent"
@@ -93,6 +178,7 @@ def test_refuses_without_bubblewrap(tmp_path):
     assert proc.returncode == 2 and "apt-get install bubblewrap" in proc.stderr and "--unsafe" in proc.stderr
 
 
+@pytest.mark.slow
 def test_kill_9_mid_batch_then_resume(tmp_path):
     """After kill -9 mid-batch, does the same command finish the rest, regrading no one and losing nothing?"""
     out, course = tmp_path / "out", tmp_path / "course"
@@ -108,7 +194,7 @@ def test_kill_9_mid_batch_then_resume(tmp_path):
         os.kill(first.pid, signal.SIGKILL)
         first.wait()
         finished = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in (out / "results").glob("*.json")}
-        assert 1 <= len(finished) < len(mutants.DEMO_CLASS), finished.keys()
+        assert 1 <= len(finished) < len(LAB.demo_class), finished.keys()
         assert not (out / "grades.csv").exists()
         again = _grade(out, course, "--workers", "2")
     finally:
@@ -117,30 +203,31 @@ def test_kill_9_mid_batch_then_resume(tmp_path):
         except ProcessLookupError:
             pass
     assert again.returncode == 0, again.stderr[-3000:]
-    left = len(mutants.DEMO_CLASS) - len(finished)
-    assert f"grading {left} of {len(mutants.DEMO_CLASS)} submissions" in again.stderr
+    left = len(LAB.demo_class) - len(finished)
+    assert f"grading {left} of {len(LAB.demo_class)} submissions" in again.stderr
     for name, (content, mtime) in finished.items():
         path = out / "results" / name
         assert (path.read_bytes(), path.stat().st_mtime_ns) == (content, mtime), f"{name} was regraded or changed"
     rows = {r["student_id"]: r for r in csv.DictReader((out / "grades.csv").open())}
-    for student in mutants.DEMO_CLASS:
-        assert {c: float(rows[student.name][c]) for c in mutants.CRITERIA} == mutants.expected_scores(student)
+    for student in LAB.demo_class:
+        assert {c: float(rows[student.name][c]) for c in LAB.points_by_criterion()} == LAB.expected_scores(student)
     with Gradebook(f"sqlite:///{course / 'gradebook.db'}") as gb:
         subs = gb.assignment_submissions("lab07_01")
         assert sorted(s.student.id for s in subs) == sorted(rows)
         assert all(sub.score == float(rows[sub.student.id]["total"]) for sub in subs)
 
 
+@pytest.mark.slow
 def test_demo_command_prints_the_table_and_where_the_feedback_went(tmp_path):
     """Does 'python -m autograder demo' (the README's main job) print the class table and the feedback folder?"""
     proc = subprocess.run([sys.executable, "-m", "autograder", "demo", "--out", str(tmp_path / "demo")],
                           cwd=REPO, capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     lines = {line.split()[0]: line.split() for line in proc.stdout.splitlines() if line.strip()}
-    for student in mutants.DEMO_CLASS:
-        assert float(lines[student.name][5]) == sum(mutants.expected_scores(student).values()), lines[student.name]
+    for student in LAB.demo_class:
+        assert float(lines[student.name][5]) == sum(LAB.expected_scores(student).values()), lines[student.name]
     feedback = tmp_path / "demo" / "feedback"
     assert f"feedback: {feedback}/" in proc.stdout
-    assert sorted(p.stem for p in feedback.glob("*.html")) == sorted(s.name for s in mutants.DEMO_CLASS)
+    assert sorted(p.stem for p in feedback.glob("*.html")) == sorted(s.name for s in LAB.demo_class)
     frames = {p.stem: p.read_text().count("data:image/png;base64,iVBORw0KGgo") for p in feedback.glob("*.html")}
     assert min(frames.values()) >= 1 and frames["alice_perfect"] >= 4, frames  # their own, from their own run

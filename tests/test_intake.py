@@ -1,4 +1,4 @@
-"""autograder.intake: every shape of submission is read or explained, never fatal."""
+"""autograder.engine.intake: every shape of submission is read or explained, never fatal."""
 
 from __future__ import annotations
 
@@ -8,13 +8,26 @@ import zipfile
 import nbformat
 import pytest
 
-from autograder import mutants
-from autograder.intake import NOTEBOOK, discover
+from autograder.core import registry
+from autograder.core.assignment import Assignment
+from autograder.engine import intake
+
+LAB = registry.get("lab07_01")
+NOTEBOOK = LAB.notebook
+
+
+def discover(directory, assignment: Assignment = LAB) -> list[intake.Entry]:
+    """The entries intake finds in ``directory`` for ``assignment`` (the lab unless told)."""
+    return intake.discover(directory, assignment.notebook, assignment.id)
+
+
+def _good(assignment: Assignment) -> bytes:
+    return nbformat.writes(assignment.submission(None)).encode()
 
 
 @pytest.fixture
 def good_bytes() -> bytes:
-    return nbformat.writes(mutants.make_submission(None)).encode()
+    return _good(LAB)
 
 
 def _zip(files: dict[str, bytes]) -> bytes:
@@ -25,16 +38,19 @@ def _zip(files: dict[str, bytes]) -> bytes:
     return buffer.getvalue()
 
 
-def test_the_three_accepted_layouts(tmp_path, good_bytes):
-    """Are <id>/notebook, <id>/lab07_01/notebook, <id>.ipynb and <id>.zip all read?"""
+@pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
+def test_the_three_accepted_layouts(tmp_path, assignment):
+    """Are <id>/notebook, <id>/<assignment>/notebook, <id>.ipynb and <id>.zip all read, with each assignment's own
+    notebook name and id?"""
+    good_bytes, notebook = _good(assignment), assignment.notebook
     (tmp_path / "a").mkdir()
-    (tmp_path / "a" / NOTEBOOK).write_bytes(good_bytes)
-    (tmp_path / "b" / "lab07_01").mkdir(parents=True)
-    (tmp_path / "b" / "lab07_01" / NOTEBOOK).write_bytes(good_bytes)
+    (tmp_path / "a" / notebook).write_bytes(good_bytes)
+    (tmp_path / "b" / assignment.id).mkdir(parents=True)
+    (tmp_path / "b" / assignment.id / notebook).write_bytes(good_bytes)
     (tmp_path / "c.ipynb").write_bytes(good_bytes)
-    (tmp_path / "d.zip").write_bytes(_zip({f"d/{NOTEBOOK}": good_bytes}))
-    (tmp_path / "e.zip").write_bytes(_zip({NOTEBOOK: good_bytes}))
-    entries = discover(tmp_path)
+    (tmp_path / "d.zip").write_bytes(_zip({f"d/{notebook}": good_bytes}))
+    (tmp_path / "e.zip").write_bytes(_zip({notebook: good_bytes}))
+    entries = discover(tmp_path, assignment)
     assert [e.student_id for e in entries] == ["a", "b", "c", "d", "e"]
     assert all(e.valid for e in entries), [e.message for e in entries]
 
@@ -87,6 +103,17 @@ def test_wrong_notebook_name_says_what_to_rename(tmp_path, good_bytes):
     assert not entry.valid and "my_lab.ipynb" in entry.message and f"rename it to {NOTEBOOK}" in entry.message
 
 
+@pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
+def test_another_assignments_notebook_is_not_taken(tmp_path, assignment):
+    """Is a folder holding some other assignment's notebook refused, with this assignment's notebook name to use?"""
+    other = next(a for a in registry.all_assignments() if a.notebook != assignment.notebook)
+    (tmp_path / "s").mkdir()
+    (tmp_path / "s" / other.notebook).write_bytes(_good(other))
+    (entry,) = discover(tmp_path, assignment)
+    assert not entry.valid and other.notebook in entry.message
+    assert f"rename it to {assignment.notebook}" in entry.message
+
+
 def test_duplicates_and_bad_ids_and_strays(tmp_path, good_bytes):
     """Are a student with two submissions, an unusable id and a stray file each explained?"""
     (tmp_path / "s.ipynb").write_bytes(good_bytes)
@@ -101,8 +128,6 @@ def test_duplicates_and_bad_ids_and_strays(tmp_path, good_bytes):
 
 def test_oversized_notebooks_are_refused_with_a_fix(tmp_path, monkeypatch, good_bytes):
     """Is a notebook past the size limit refused with advice to clear its outputs?"""
-    from autograder import intake
-
     monkeypatch.setattr(intake, "MAX_NOTEBOOK_BYTES", 1000)
     (tmp_path / "s.ipynb").write_bytes(good_bytes)
     (entry,) = discover(tmp_path)

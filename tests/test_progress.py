@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import io
 
-from autograder.batch import Progress, bar_line, plain_line
+from autograder.engine.batch import Progress, bar_line, plain_line
 
 
 class FakeTerminal(io.StringIO):

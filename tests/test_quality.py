@@ -10,9 +10,14 @@ import nbformat
 import pytest
 from nbgrader.api import Gradebook
 
-from autograder import course, gradebook, mutants, quality, report
-from autograder.demo import SUBMISSIONS
+from autograder.core import registry
+from autograder.core.mutation import apply_edits
+from autograder.engine import course, gradebook, quality, report
 from helpers import REPO
+
+LAB = registry.get("lab07_01")
+SUBMISSIONS = LAB.demo_dir
+TEMPLATE = nbformat.read(LAB.release, as_version=4)  # the release says which cells are answers
 
 
 def _with(cell_id: str, edit) -> nbformat.NotebookNode:
@@ -24,7 +29,7 @@ def _with(cell_id: str, edit) -> nbformat.NotebookNode:
 
 
 def _replace(old: str, new: str):
-    return lambda source: mutants.apply_edits(source, old, new, "quality test")
+    return lambda source: apply_edits(source, old, new, "quality test")
 
 
 def _long_function(n_lines: int) -> str:
@@ -34,8 +39,8 @@ def _long_function(n_lines: int) -> str:
     return f"{head}{body}    return total\n"
 
 
-REFERENCE = mutants.make_submission(None)
-ASKED = len(quality.measure(nbformat.read(mutants.RELEASE, as_version=4)).asked)  # the release's stubs: 11
+REFERENCE = LAB.submission(None)
+ASKED = len(quality.measure(None, TEMPLATE).asked)  # the release's stubs: 11
 DUPLICATED = '''
 
 def gripper_bodies_of(model):
@@ -77,24 +82,39 @@ SIGNALS = {
 
 def test_reference_solution_scores_full_marks():
     """Does the reference solution get the full 10, with nothing deducted in any part?"""
-    suggestion = quality.suggest(REFERENCE)
+    suggestion = quality.suggest(REFERENCE, TEMPLATE)
     assert suggestion.points == 10 and suggestion.deductions == (), suggestion.comment
     assert suggestion.answered == suggestion.asked == ASKED >= 11
     assert quality.suggested_points(suggestion.comment) == 10
 
 
-@pytest.mark.parametrize("nb", [nbformat.read(mutants.RELEASE, as_version=4), None], ids=["blank_release", "nothing"])
+@pytest.mark.parametrize("nb", [nbformat.read(LAB.release, as_version=4), None], ids=["blank_release", "nothing"])
 def test_blank_release_and_no_notebook_score_zero(nb):
     """Does the untouched release (docstrings but no code), or no notebook at all, score 0 and say why?"""
-    suggestion = quality.suggest(nb)
+    suggestion = quality.suggest(nb, TEMPLATE)
     assert suggestion.points == 0 and suggestion.answered == 0
     assert f"Answered 0 of {ASKED} functions" in suggestion.comment and "execute_pick" in suggestion.comment
+
+
+@pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
+def test_the_release_template_decides_what_is_asked(assignment):
+    """Is each assignment's reference full marks against its own release, with every one of that release's stubs
+    answered, while another assignment's release finds none of its answers?"""
+    template = nbformat.read(assignment.release, as_version=4)
+    suggestion = quality.suggest(assignment.submission(None), template)
+    asked = quality.measure(None, template).asked
+    assert suggestion.points == 10 and suggestion.answered == suggestion.asked == len(asked) > 0, suggestion.comment
+    for other in registry.all_assignments():
+        if other.id != assignment.id:
+            foreign = quality.suggest(other.submission(None), template)
+            assert foreign.answered == 0 and foreign.points == 0, foreign.comment
+            assert f"Answered 0 of {len(asked)} functions" in foreign.comment
 
 
 def test_one_answered_function_scores_low():
     """Does a submission that answers only the top grasp get a low score, scaled by what it answered?"""
     nb = nbformat.read(SUBMISSIONS / "bob_top_grasp_only.ipynb", as_version=4)
-    suggestion = quality.suggest(nb)
+    suggestion = quality.suggest(nb, TEMPLATE)
     assert suggestion.answered == 1 and suggestion.points == quality.round_half(10 / ASKED) <= 1, suggestion.comment
     assert f"scaled by 1/{ASKED}" in suggestion.comment
 
@@ -103,7 +123,7 @@ def test_one_answered_function_scores_low():
 def test_each_signal_costs_its_points_and_is_explained(name):
     """Does each kind of bad code lower its own rubric part by its cost, and does the comment say where?"""
     cell, edit, part, cost, words = SIGNALS[name]
-    suggestion = quality.suggest(_with(cell, edit))
+    suggestion = quality.suggest(_with(cell, edit), TEMPLATE)
     assert suggestion.points == 10 - cost, suggestion.comment
     assert suggestion.parts[part] == quality.PARTS[part] - cost
     assert all(v == quality.PARTS[p] for p, v in suggestion.parts.items() if p != part), suggestion.parts
@@ -114,29 +134,29 @@ def test_each_signal_costs_its_points_and_is_explained(name):
 @pytest.mark.parametrize(("lines", "cost"), [(50, 0), (51, 1), (75, 1), (76, 2), (100, 2), (101, 3), (200, 3)])
 def test_longest_function_costs_one_point_per_25_lines_past_50(lines, cost):
     """Is a function of up to 50 code lines free, and does each further 25 lines cost one more point?"""
-    suggestion = quality.suggest(_with("pick_solution", lambda s: s + _long_function(lines)))
+    suggestion = quality.suggest(_with("pick_solution", lambda s: s + _long_function(lines)), TEMPLATE)
     assert suggestion.parts["modular"] == 3 - cost, suggestion.comment
 
 
 def test_a_part_never_goes_below_zero():
     """Do five undocumented functions take the 3 documented points, and no more?"""
     extra = "".join(f"\n\ndef helper_{i}(x):\n    return x + {i}\n" for i in range(5))
-    suggestion = quality.suggest(_with("side_solution", lambda s: s + extra))
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + extra), TEMPLATE)
     assert suggestion.parts["documented"] == 0 and suggestion.points == 7, suggestion.comment
     assert "and 0 more" not in suggestion.comment and "helper_4" in suggestion.comment
 
 
 def test_noqa_comments_do_not_hide_findings():
     """Is an unused import still deducted when the student silences it with '# noqa'?"""
-    suggestion = quality.suggest(_with("pick_solution", lambda s: "import os  # noqa: F401\n" + s))
+    suggestion = quality.suggest(_with("pick_solution", lambda s: "import os  # noqa: F401\n" + s), TEMPLATE)
     assert suggestion.parts["clean"] == 3 and "(F401)" in suggestion.comment, suggestion.comment
-    suggestion = quality.suggest(_with("pick_solution", lambda s: "# ruff: noqa\nimport os\n" + s))
+    suggestion = quality.suggest(_with("pick_solution", lambda s: "# ruff: noqa\nimport os\n" + s), TEMPLATE)
     assert "`os` imported but unused (F401)" in suggestion.comment, suggestion.comment
 
 
 def test_a_cell_that_does_not_parse_costs_clean_points_and_its_functions():
     """Does an answer cell with a syntax error cost 2 clean points and count its functions as unanswered?"""
-    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\ndef broken(:\n"))
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\ndef broken(:\n"), TEMPLATE)
     assert suggestion.parts == {"documented": 3, "modular": 3, "clean": 2}, suggestion.comment
     assert suggestion.answered == ASKED - 1 and suggestion.points == quality.round_half(8 * (ASKED - 1) / ASKED)
     assert "side_solution is not valid Python (line 28" in suggestion.comment
@@ -147,7 +167,7 @@ def test_the_projects_ruff_configuration_does_not_leak_in():
     """Are unsorted imports (isort, which this repository's ruff config selects) left alone in answers?"""
     imports = ('import sys\nimport json\n\n\ndef dumps_argv():\n    """argv as JSON."""\n'
                "    return json.dumps(sys.argv)\n")
-    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\n\n" + imports))
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\n\n" + imports), TEMPLATE)
     assert suggestion.points == 10, suggestion.comment
     own = subprocess.run([sys.executable, "-m", "ruff", "check", "--stdin-filename", "answer.py", "-"], cwd=REPO,
                          input=imports, capture_output=True, text=True)
@@ -160,20 +180,21 @@ def test_imports_are_used_across_cells():
     nb = _with("pose_solution", lambda s: "import math\n" + s)
     side = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "side_solution")
     side.source += use
-    assert quality.suggest(nb).points == 10
+    assert quality.suggest(nb, TEMPLATE).points == 10
 
 
 def test_a_huge_cell_is_not_measured_and_costs_like_one_that_does_not_parse():
     """Is an answer cell of more than MAX_CELL_CHARS left unmeasured, costing 2 clean points and its functions?"""
     filler = "\n# padding" * (quality.MAX_CELL_CHARS // 10 + 1)
-    suggestion = quality.suggest(_with("side_solution", lambda s: s + filler))
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + filler), TEMPLATE)
     assert suggestion.parts["clean"] == 2 and suggestion.answered == ASKED - 1, suggestion.comment
     assert f"side_solution is longer than {quality.MAX_CELL_CHARS} characters" in suggestion.comment
 
 
 def test_marker_is_read_back_only_from_suggestions():
     """Is the suggested score read back from a suggestion's comment, and from no other comment?"""
-    assert quality.suggested_points(quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1])).comment) == 9
+    unused_import = quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1]), TEMPLATE)
+    assert quality.suggested_points(unused_import.comment) == 9
     assert quality.suggested_points("Nice work; 9 / 10 from me") is None
     assert quality.suggested_points(None) is None
 
@@ -185,7 +206,7 @@ def test_marker_is_read_back_only_from_suggestions():
 def course_root(tmp_path_factory):
     """A scratch course with the assignment generated (runs nbgrader generate_assignment)."""
     root = tmp_path_factory.mktemp("quality-course") / "course"
-    gradebook.ensure_assignment(root)
+    gradebook.ensure_assignment(root, LAB)
     return root
 
 
@@ -196,7 +217,7 @@ def _db(root):
 def _set_by_hand(root, student: str, points: float) -> None:
     """What formgrader does when an instructor saves a Code Quality score."""
     with _db(root) as gb:
-        grade = gb.find_grade("quality_code", gradebook.NOTEBOOK_ID, "lab07_01", student)
+        grade = gb.find_grade("quality_code", LAB.notebook_id, LAB.id, student)
         grade.manual_score = points
         grade.needs_manual_grade = False
         gb.db.commit()
@@ -205,66 +226,77 @@ def _set_by_hand(root, student: str, points: float) -> None:
 @pytest.mark.slow
 def test_suggestion_is_the_manual_score_and_comment_in_formgrader(course_root):
     """Is the suggestion stored as quality_code's manual score and comment, and does it reach grades.csv?"""
-    gradebook.record(course_root, "ann", {"pose_position": 7.0}, None)
-    suggestion = quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1]))
-    standing = gradebook.record_quality(course_root, "ann", suggestion)
+    gradebook.record(course_root, LAB, "ann", {"pose_position": 7.0}, None)
+    suggestion = quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1]), TEMPLATE)
+    standing = gradebook.record_quality(course_root, LAB, "ann", suggestion)
     assert (standing.points, standing.kept) == (9.0, False)
     with _db(course_root) as gb:
-        grade = gb.find_grade("quality_code", gradebook.NOTEBOOK_ID, "lab07_01", "ann")
-        comment = gb.find_comment("quality_code", gradebook.NOTEBOOK_ID, "lab07_01", "ann")
+        grade = gb.find_grade("quality_code", LAB.notebook_id, LAB.id, "ann")
+        comment = gb.find_comment("quality_code", LAB.notebook_id, LAB.id, "ann")
         assert grade.manual_score == 9.0 and grade.needs_manual_grade, "flagged for the instructor's review"
         assert comment.manual_comment == suggestion.comment
-    scores = course.scores(course_root)
+    scores = course.scores(course_root, LAB)
     assert scores["ann"].quality == 9.0
-    csv = report.write_csv(scores.values(), course_root / "grades.csv").read_text().splitlines()
+    csv = report.write_csv(LAB, scores.values(), course_root / "grades.csv").read_text().splitlines()
     assert "ann,7,0,0,0,9,16" in csv
-    assert "ann" in report.table(scores.values()) and " 9 " in report.table(scores.values()).splitlines()[-1]
+    assert "ann" in report.table(LAB, scores.values()) and " 9 " in report.table(LAB, scores.values()).splitlines()[-1]
 
 
 @pytest.mark.slow
 def test_a_score_changed_by_hand_is_kept(course_root):
     """When an instructor changed the suggested score, does a new suggestion leave their score alone?"""
-    gradebook.record(course_root, "bea", {}, None)
-    gradebook.record_quality(course_root, "bea", quality.suggest(REFERENCE))
+    gradebook.record(course_root, LAB, "bea", {}, None)
+    gradebook.record_quality(course_root, LAB, "bea", quality.suggest(REFERENCE, TEMPLATE))
     _set_by_hand(course_root, "bea", 6.0)
-    standing = gradebook.record_quality(course_root, "bea", quality.suggest(None))
+    standing = gradebook.record_quality(course_root, LAB, "bea", quality.suggest(None, TEMPLATE))
     assert standing.kept and standing.points == 6.0 and standing.suggested == 0.0
-    assert course.scores(course_root)["bea"].quality == 6.0
+    assert course.scores(course_root, LAB)["bea"].quality == 6.0
 
 
 @pytest.mark.slow
 def test_an_unchanged_suggestion_is_replaced_by_the_new_one(course_root):
     """When the score in the gradebook is still the last suggestion, does a regrade replace it?"""
-    gradebook.record(course_root, "cat", {}, None)
-    gradebook.record_quality(course_root, "cat", quality.suggest(REFERENCE))
-    standing = gradebook.record_quality(course_root, "cat", quality.suggest(None))
+    gradebook.record(course_root, LAB, "cat", {}, None)
+    gradebook.record_quality(course_root, LAB, "cat", quality.suggest(REFERENCE, TEMPLATE))
+    standing = gradebook.record_quality(course_root, LAB, "cat", quality.suggest(None, TEMPLATE))
     assert not standing.kept and standing.points == 0.0
-    assert course.scores(course_root)["cat"].quality == 0.0
+    assert course.scores(course_root, LAB)["cat"].quality == 0.0
 
 
 @pytest.mark.slow
 def test_a_score_graded_by_hand_before_any_suggestion_is_kept(course_root):
     """Is a Code Quality score an instructor entered before the first suggestion kept, comment and all?"""
-    gradebook.record(course_root, "dan", {}, None)
+    gradebook.record(course_root, LAB, "dan", {}, None)
     _set_by_hand(course_root, "dan", 8.0)
-    standing = gradebook.record_quality(course_root, "dan", quality.suggest(REFERENCE))
+    standing = gradebook.record_quality(course_root, LAB, "dan", quality.suggest(REFERENCE, TEMPLATE))
     assert standing.kept and standing.points == 8.0
     with _db(course_root) as gb:
-        assert gb.find_comment("quality_code", gradebook.NOTEBOOK_ID, "lab07_01", "dan").manual_comment is None
+        assert gb.find_comment("quality_code", LAB.notebook_id, LAB.id, "dan").manual_comment is None
+
+
+def test_suggest_quality_command_refuses_an_assignment_without_code_quality(tmp_path):
+    """Does 'python -m autograder suggest-quality' refuse, exit 2 and say why, for an assignment whose rubric has no
+    hand-graded Code Quality cell?"""
+    (without,) = [a for a in registry.all_assignments() if a.quality_cell is None]
+    proc = subprocess.run([sys.executable, "-m", "autograder", "suggest-quality", without.id,
+                           "--course", str(tmp_path / "course")], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2, (proc.stdout, proc.stderr[-3000:])
+    assert f"{without.id} has no hand-graded Code Quality cell" in proc.stderr and not proc.stdout
+    assert not (tmp_path / "course").exists(), "no gradebook is made for an assignment it refuses"
 
 
 @pytest.mark.slow
 def test_suggest_quality_command_after_plain_autograde(course_root):
     """Does 'python -m autograder suggest-quality' score each submitted notebook, keeping hand-set scores?"""
-    course.submit(course_root, "eve", SUBMISSIONS / "carol_never_converges.ipynb")
-    course.submit(course_root, "fay", SUBMISSIONS / "alice_perfect.ipynb")
+    course.submit(course_root, "eve", SUBMISSIONS / "carol_never_converges.ipynb", LAB)
+    course.submit(course_root, "fay", SUBMISSIONS / "alice_perfect.ipynb", LAB)
     for student in ("eve", "fay"):
-        gradebook.record(course_root, student, {}, None)
+        gradebook.record(course_root, LAB, student, {}, None)
     _set_by_hand(course_root, "fay", 6.0)
     proc = subprocess.run([sys.executable, "-m", "autograder", "suggest-quality", "lab07_01",
                            "--course", str(course_root)], cwd=REPO, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "eve: Code Quality suggested 9 / 10\n" in proc.stdout, proc.stdout
     assert "fay: Code Quality suggested 10 / 10 (kept the instructor's 6)" in proc.stdout, proc.stdout
-    scores = course.scores(course_root)
+    scores = course.scores(course_root, LAB)
     assert (scores["eve"].quality, scores["fay"].quality) == (9.0, 6.0)

@@ -10,8 +10,13 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from autograder import report
+from autograder.core import registry
+from autograder.engine import report
+from autograder.engine.course import StudentScores
 from helpers import REPO
+
+LAB = registry.get("lab07_01")
+EXT = registry.get("lab07_01_extensions")
 
 HEADER = "student_id,pose,control,pick,metrics,quality,total,status,message\n"
 ROWS = [  # pose, control, pick, metrics, quality, total
@@ -40,7 +45,9 @@ def _grades(folder: Path, rows: list[str] = ROWS) -> Path:
 def test_counts_per_bin_with_edges_and_full_marks(tmp_path):
     """Does each score land in its bin (4 of 20 in 4-8, 0 in the first, full marks in the last), with Code Quality
     left out while nobody has a score?"""
-    hists = report.histograms(report.read_grades(_grades(tmp_path) / "grades.csv"))
+    assignment, rows = report.read_grades(_grades(tmp_path) / "grades.csv")
+    assert assignment is LAB and len(rows) == 5
+    hists = report.histograms(assignment, rows)
     assert {h.criterion: h.counts.tolist() for h in hists} == EXPECTED
     pose = hists[0]
     assert np.array_equal(pose.edges, [0, 4, 8, 12, 16, 20]) and pose.labels()[1] == "4-8"
@@ -51,7 +58,7 @@ def test_graded_code_quality_gets_its_own_histogram_and_blanks_are_counted(tmp_p
     """Once some students have a Code Quality score, is it a histogram of its own (max 10, blanks counted as not
     graded) and does the total's maximum become 100?"""
     rows = [r.replace(",,", ",8,", 1) if r.startswith(("ann", "cat")) else r for r in ROWS]
-    hists = {h.criterion: h for h in report.histograms(report.read_grades(_grades(tmp_path, rows) / "grades.csv"))}
+    hists = {h.criterion: h for h in report.histograms(*report.read_grades(_grades(tmp_path, rows) / "grades.csv"))}
     assert hists["quality"].counts.tolist() == [0, 0, 0, 0, 2] and hists["quality"].blank == 3
     assert hists["quality"].maximum == 10 and hists["total"].maximum == 100
     assert "quality (max 10), 3 not graded" in report.histogram_text(list(hists.values()), n_students=5)
@@ -97,8 +104,63 @@ def test_missing_or_foreign_grades_are_refused_with_what_to_run(tmp_path):
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 2 and "no grades file at" in run.stderr and "python -m autograder grade" in run.stderr
     (tmp_path / "grades.csv").write_text("name,score\nann,3\n", encoding="utf-8")
-    with pytest.raises(report.GradesUnreadable, match=r"lacks the columns \['student_id', 'pose'"):
+    with pytest.raises(report.GradesUnreadable, match=r"has the columns \['name', 'score'\], which match no "
+                       r"assignment's \{'lab07_01': \['student_id', 'pose', 'control', 'pick', 'metrics', 'total'\], "
+                       r"'lab07_01_extensions': \['student_id', 'synthesis'"):
         report.class_report(tmp_path)
     _grades(tmp_path, ["ann,twenty,25,25,20,,90,ok,"])
     with pytest.raises(report.GradesUnreadable, match="ann/pose: 'twenty' is not a number of points"):
         report.class_report(tmp_path)
+
+
+# -- what the report takes from the assignment's declaration ---------------------------------
+
+
+def _scores(assignment, quality: float | None) -> list[StudentScores]:
+    """Two students of ``assignment``, one with full marks and one with none, each with Code Quality ``quality``."""
+    full = {c.name: c.points for c in assignment.auto_criteria}
+    return [StudentScores("ann", full, quality), StudentScores("ben", dict.fromkeys(full, 0.0), quality)]
+
+
+@pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
+def test_columns_and_maxima_come_from_the_declaration(assignment):
+    """Are each assignment's report columns the student, its declared criteria, quality and total, and is its
+    table's (max) row its rubric, with a quality number only where the rubric has hand-graded points?"""
+    names = [c.name for c in assignment.auto_criteria]
+    assert report.columns(assignment) == ("student_id", *names, "quality", "total")
+    lines = report.table(assignment, _scores(assignment, None)).splitlines()
+    assert lines[0].split() == list(report.columns(assignment))
+    manual = [f"{c.points:g}" for c in assignment.manual_criteria]
+    top = ["(max)", *(f"{c.points:g}" for c in assignment.auto_criteria), *manual, f"{assignment.total_points:g}"]
+    assert lines[1].split() == top
+    assert lines[2].split() == ["ann", *top[1:len(names) + 1], f"{assignment.auto_points:g}"]
+
+
+def test_the_extensions_have_no_quality_number_and_a_total_of_100():
+    """Is the extensions' (max) row 25 per criterion, nothing under quality, and 100 in total, while the lab's
+    (max) row gives Code Quality its 10?"""
+    table = report.table(EXT, _scores(EXT, None)).splitlines()
+    assert table[0].split() == ["student_id", "synthesis", "perception", "closure", "reactive", "quality", "total"]
+    assert table[1].split() == ["(max)", "25", "25", "25", "25", "100"]
+    assert report.table(LAB, _scores(LAB, None)).splitlines()[1].split() == ["(max)", "20", "25", "25", "20", "10",
+                                                                             "100"]
+
+
+@pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
+def test_a_written_csv_is_read_back_as_its_own_assignment(tmp_path, assignment):
+    """Is a grades CSV written for each assignment read back as that assignment, with a histogram per declared
+    criterion (full marks in the last bin) and the total out of the autograded points?"""
+    quality = 8.0 if assignment.manual_criteria else None
+    path = report.write_csv(assignment, _scores(assignment, quality), tmp_path / "grades.csv")
+    header = path.read_text(encoding="utf-8").splitlines()[0]
+    assert header == ",".join(report.columns(assignment))
+    read, rows = report.read_grades(path)
+    assert read is assignment and [r["student_id"] for r in rows] == ["ann", "ben"]
+    hists = {h.criterion: h for h in report.histograms(read, rows)}
+    graded = ["quality"] if assignment.manual_criteria else []
+    assert list(hists) == [*(c.name for c in assignment.auto_criteria), *graded, "total"]
+    for c in assignment.auto_criteria:
+        assert hists[c.name].maximum == c.points and hists[c.name].counts.tolist() == [1, 0, 0, 0, 1], c.name
+    assert hists["total"].maximum == assignment.total_points
+    assert rows[0]["total"] == f"{assignment.auto_points + (quality or 0):g}"
+    assert rows[0]["quality"] == ("" if quality is None else f"{quality:g}")

@@ -1,4 +1,4 @@
-"""autograder.sandbox and autograder.runner: what a student's kernel can and cannot do."""
+"""autograder.engine.sandbox and autograder.engine.runner: what a student's kernel can and cannot do."""
 
 from __future__ import annotations
 
@@ -7,11 +7,22 @@ import json
 import nbformat
 import pytest
 
-from autograder import runner
-from autograder.sandbox import Limits
+from autograder.core import registry
+from autograder.engine import runner
+from autograder.engine.sandbox import Limits
 from helpers import REPO
 
 pytestmark = pytest.mark.slow
+
+LAB = registry.get("lab07_01")
+KERNEL_SIDE = ("autograder.core.kernel", "autograder.core.recording", "autograder.assignments.lab07_01.recorders")
+GRADER_SIDE = ("autograder.core.secret", "autograder.core.verdict", "autograder.core.replay", "autograder.core.picks",
+               "autograder.core.assignment", "autograder.core.registry", "autograder.core.mutation",
+               "autograder.engine", "autograder.engine.runner", "autograder.__main__",
+               "autograder.assignments.lab07_01.reference", "autograder.assignments.lab07_01.judges",
+               "autograder.assignments.lab07_01.cases", "autograder.assignments.lab07_01.mutants",
+               "autograder.assignments.lab07_01_extensions",
+               "autograder.assignments.lab07_01_extensions.oracles.perception")
 
 PROBE = r'''
 import json, os, socket, pathlib, importlib.util
@@ -26,7 +37,16 @@ except OSError as exc:
     out["loopback"] = type(exc).__name__
 out["sees_notebooks"] = pathlib.Path(REPO, "notebooks").exists()
 out["sees_autograder_dir"] = pathlib.Path(REPO, "autograder").exists()
-out["autograder_importable"] = importlib.util.find_spec("autograder") is not None
+def importable(name):
+    try:
+        return importlib.util.find_spec(name) is not None
+    except ImportError:
+        return False
+out["importable"] = {name: importable(name) for name in KERNEL_SIDE + GRADER_SIDE}
+harness = pathlib.Path(os.environ["GRASPLAB_HARNESS_DIR"])
+out["autograder_origin"] = importlib.util.find_spec("autograder").origin
+out["autograder_files"] = sorted(str(p.relative_to(harness)) for p in (harness / "autograder").rglob("*")
+                                 if p.is_file())
 out["secret_in_env"] = "GRASPLAB_COURSE_SECRET" in os.environ
 out["env_keys"] = sorted(os.environ)
 out["grasplab"] = importlib.util.find_spec("grasplab") is not None
@@ -69,10 +89,11 @@ HOST_MARKER = "/tmp/grasplab-host-marker"
 
 
 def _run(code: str, limits: Limits | None = None) -> runner.RunResult:
-    prelude = f"REPO = {str(REPO)!r}\nHOST_MARKER = {HOST_MARKER!r}\n"
+    prelude = (f"REPO = {str(REPO)!r}\nHOST_MARKER = {HOST_MARKER!r}\n"
+               f"KERNEL_SIDE = {KERNEL_SIDE!r}\nGRADER_SIDE = {GRADER_SIDE!r}\n")
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(prelude + code)])
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    return runner.run_notebook(nb, {"format": "test"}, (), limits=limits or Limits())
+    return runner.run_notebook(LAB, nb, {"format": "test"}, (), limits=limits or Limits())
 
 
 def _probe() -> dict:
@@ -95,9 +116,18 @@ def test_no_network(probe):
 
 
 def test_solutions_oracles_and_secret_are_out_of_sight(probe):
-    """Can the kernel neither see notebooks/ or autograder/, nor import autograder, nor read the secret?"""
+    """Can the kernel neither see notebooks/ or autograder/, nor import any of the autograder but the recording code
+    staged for it (no reference, judge, oracle, case generator, engine or secret), nor read the secret?"""
     assert not probe["sees_notebooks"] and not probe["sees_autograder_dir"]
-    assert not probe["autograder_importable"] and not probe["secret_in_env"]
+    assert not [name for name in GRADER_SIDE if probe["importable"][name]], probe["importable"]
+    assert all(probe["importable"][name] for name in KERNEL_SIDE), "the staged recording code is importable"
+    assert not probe["autograder_origin"].startswith(str(REPO)), probe["autograder_origin"]
+    assert probe["autograder_files"] == sorted(["autograder/__init__.py", "autograder/core/__init__.py",
+                                                "autograder/core/kernel.py", "autograder/core/recording.py",
+                                                "autograder/assignments/__init__.py",
+                                                "autograder/assignments/lab07_01/__init__.py",
+                                                "autograder/assignments/lab07_01/recorders.py"])
+    assert not probe["secret_in_env"]
     assert probe["grasplab"]
     assert not [k for k in probe["env_keys"] if "SECRET" in k or k.startswith("JPY_")]
 
@@ -175,3 +205,24 @@ def test_huge_output_is_cut_off():
     outputs = result.notebook.cells[0].outputs
     kept = sum(len(o.get("text", "")) for o in outputs)
     assert kept < 3 * 2**20 and "cut off" in outputs[-1]["text"]
+
+
+@pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
+def test_the_harness_holds_only_the_recording_code_plan_and_inputs(tmp_path, assignment):
+    """For every assignment, does the folder the kernel reads hold only the kernel-side modules, that assignment's
+    recorders, its plan and its kernel inputs, with every staged package file empty?"""
+    cases = assignment.make_cases("sam")
+    runner.stage_harness(assignment, tmp_path, cases)
+    recorders = assignment.recorders.replace(".", "/") + ".py"
+    packages = {"autograder/__init__.py", "autograder/core/__init__.py", "autograder/assignments/__init__.py",
+                "/".join(recorders.split("/")[:-1]) + "/__init__.py"}
+    code = {f"autograder/{name}" for name in runner.KERNEL_SIDE} | {recorders}
+    inputs = assignment.kernel_inputs(cases)
+    files = {str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file()}
+    assert files == packages | code | {"plan.json"} | set(inputs) and "cases.json" in inputs
+    assert all((tmp_path / name).read_bytes() == b"" for name in packages)
+    assert all((tmp_path / name).read_bytes() == (REPO / name).read_bytes() for name in code)
+    assert json.loads((tmp_path / "plan.json").read_text()) == assignment.plan()
+    assert (tmp_path / "cases.json").read_bytes() == inputs["cases.json"]
+    handed = json.loads(inputs["cases.json"])
+    assert {k: handed[k] for k in cases} == json.loads(json.dumps(cases)), "the hidden cases are handed over whole"

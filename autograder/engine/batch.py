@@ -88,7 +88,8 @@ def summary_table(assignment: Assignment, results: list[dict]) -> str:
         means = [sum(r["criteria"][c] for r in results) / len(results) for c in names]
         auto = sum(r["autograded"] for r in results) / len(results)
         qual = sum(_quality(r) or 0.0 for r in results) / len(results)
-        rows.append(["(mean)", *(f"{m:.1f}" for m in means), f"{auto:.1f}", f"{qual:.1f}", f"{auto + qual:.1f}", ""])
+        rows.append(["(mean)", *(f"{m:.1f}" for m in means), f"{auto:.1f}", f"{qual:.1f}" if manual else "",
+                     f"{auto + qual:.1f}", ""])
     rows.insert(0, ["(max)", *(_fmt(c.points) for c in assignment.auto_criteria), _fmt(assignment.auto_points),
                     _fmt(manual) if manual else "", _fmt(assignment.total_points), ""])
     widths = [max(len(str(row[i])) for row in [header, *rows]) for i in range(len(header))]
