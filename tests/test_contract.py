@@ -137,15 +137,20 @@ def graded(tmp_path_factory):
             assignment = registry.get(assignment_id)
             base = tmp_path_factory.mktemp(assignment_id)
             students = _class(assignment, base / "class")
-            root = course.prepare(base / "nbgrader-course", assignment)
-            for student in students:
-                course.submit(root, student, base / "class" / f"{student}.ipynb", assignment)
-            course.autograde(root, assignment)
             out = base / "batch"
-            proc = subprocess.run([sys.executable, "-m", "autograder", "grade", assignment.id, "--submissions",
-                                   str(base / "class"), "--out", str(out), "--workers", "2"],
-                                  cwd=REPO, capture_output=True, text=True, env=dict(os.environ))
-            assert proc.returncode == 0, proc.stderr[-3000:]
+            # The two front ends run side by side, one core each: nbgrader grades one student at a time.
+            batch = subprocess.Popen([sys.executable, "-m", "autograder", "grade", assignment.id, "--submissions",
+                                      str(base / "class"), "--out", str(out), "--workers", "1"],
+                                     cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     env=dict(os.environ))
+            try:
+                root = course.prepare(base / "nbgrader-course", assignment)
+                for student in students:
+                    course.submit(root, student, base / "class" / f"{student}.ipynb", assignment)
+                course.autograde(root, assignment)
+            finally:
+                _, stderr = batch.communicate(timeout=3000)
+            assert batch.returncode == 0, stderr[-3000:]
             batch_cells = {}
             for path in (out / "results").glob("*.json"):
                 result = json.loads(path.read_text())
