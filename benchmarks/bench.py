@@ -5,8 +5,12 @@
 Sections (the JSON keys):
 - ``pick``: one reference pick trial against the same number of raw ``mj_step`` calls in C;
 - ``render``: ms per 640x480 frame with OSMesa, and with EGL where this machine has it;
-- ``grading``: plain sequential ``nbgrader autograde`` against ``python -m autograder grade``
-  on the same 10 submissions (the demo class and five mutants), with their scores compared;
+- ``grading``: plain sequential nbgrader against ``python -m autograder grade`` on the same 10
+  submissions (the demo class and five mutants), with their scores compared. "Plain" is nbgrader's
+  own in-kernel execution of the hidden tests (``GRASPLAB_IN_KERNEL_CHECKS=1`` in nbgrader's
+  environment keeps its stock ``Execute`` preprocessor): ``speedup``. The course's
+  ``nbgrader autograde`` itself grades through the sandboxed pipeline one submission at a time;
+  the batch grader against it is ``speedup_vs_sandboxed_nbgrader``;
 - ``sweep``: reference top-grasp picks over randomized scenes, on every core;
 - ``notebook``: executing the instructor notebook top to bottom, and its first cell's imports.
 
@@ -36,6 +40,8 @@ os.environ.setdefault("MUJOCO_GL", "osmesa")  # before mujoco is imported
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from autograder.engine.inkernel import FLAG as IN_KERNEL  # noqa: E402  (GRASPLAB_IN_KERNEL_CHECKS)
+
 SECTIONS = ("pick", "render", "grading", "sweep", "notebook")
 
 
@@ -54,7 +60,7 @@ def pick_trial(seed: int | None, *, time_steps: bool = False) -> tuple[bool, int
     With ``time_steps``, every ``mujoco.mj_step`` call of the trial is timed, so the last number is
     the time the same steps take in C; otherwise it is 0.
     """
-    from autograder import reference
+    from autograder.assignments.lab07_01 import reference
     from grasplab.scene import load_scene, object_size
     from grasplab.variants import build_variant, sample_variant
 
@@ -178,63 +184,99 @@ def bench_render(repeat: int, frames: int) -> dict:
 # -- grading ---------------------------------------------------------------------------------
 
 
-def _class(directory: Path, size: int) -> list[str]:
-    from autograder import mutants
+def _lab():
+    from autograder.core import registry
 
-    chosen = [*mutants.DEMO_CLASS, *mutants.MUTANTS[:5]][:size]
+    return registry.get("lab07_01")
+
+
+def _class(directory: Path, size: int) -> list[str]:
+    lab = _lab()
+    chosen = [*lab.demo_class, *lab.mutants[:5]][:size]
     for student in chosen:
-        mutants.write_submission(student, directory / f"{student.name}.ipynb")
+        lab.write_submission(student, directory / f"{student.name}.ipynb")
     return [s.name for s in chosen]
 
 
-def _plain_nbgrader(submissions: Path, work: Path) -> tuple[float, dict]:
-    from autograder import course
+def _checked_in_kernel(nb) -> bool:
+    """Whether the hidden checks of this autograded notebook ran in its kernel (they announce it on stdout)."""
+    return any(o.get("output_type") == "stream" and f"{IN_KERNEL}=1" in o.get("text", "")
+               for c in nb.cells for o in c.get("outputs", []))
 
-    root = course.prepare(work / "course")
+
+def _nbgrader_autograde(submissions: Path, work: Path, *, in_kernel: bool) -> tuple[float, dict, bool]:
+    """Seconds of one sequential ``nbgrader autograde`` of the class, its scores, and whether the hidden
+    checks of every autograded notebook ran in the student's kernel.
+
+    ``in_kernel``: nbgrader's own execution of the hidden tests in the student's kernel (plain
+    nbgrader, the baseline); otherwise the course's configuration, which grades each submission
+    through the sandboxed pipeline.
+    """
+    import nbformat
+
+    from autograder.engine import course
+
+    lab = _lab()
+    root = course.prepare(work / "course", lab)
     for nb in sorted(submissions.glob("*.ipynb")):
-        course.submit(root, nb.stem, nb)
+        course.submit(root, nb.stem, nb, lab)
     start = time.perf_counter()
-    course.autograde(root, feedback=False)
+    course.autograde(root, lab, feedback=False, env={IN_KERNEL: "1" if in_kernel else "0"})
     elapsed = time.perf_counter() - start
-    return elapsed, {s: sc.criteria() for s, sc in course.scores(root).items()}
+    scores = {s: sc.criteria for s, sc in course.scores(root, lab).items()}
+    graded = [nbformat.read(root / "autograded" / s / lab.id / lab.notebook, as_version=4) for s in scores]
+    return elapsed, scores, bool(graded) and all(_checked_in_kernel(nb) for nb in graded)
 
 
 def _ours(submissions: Path, work: Path) -> tuple[float, dict]:
     import csv
 
-    from autograder import gradebook
-    from autograder.mutants import CRITERIA
+    from autograder.engine import gradebook
 
-    gradebook.ensure_assignment(work / "course")  # the same generate_assignment the plain run did untimed
+    lab = _lab()
+    gradebook.ensure_assignment(work / "course", lab)  # the same generate_assignment the nbgrader runs did untimed
     start = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions", str(submissions),
+    proc = subprocess.run([sys.executable, "-m", "autograder", "grade", lab.id, "--submissions", str(submissions),
                            "--out", str(work / "out"), "--course", str(work / "course")],
                           cwd=REPO, capture_output=True, text=True)
     elapsed = time.perf_counter() - start
     if proc.returncode != 0:
         raise RuntimeError(f"python -m autograder grade failed:\n{proc.stderr[-3000:]}")
     rows = csv.DictReader((work / "out" / "grades.csv").open())
-    return elapsed, {r["student_id"]: {c: float(r[c]) for c in CRITERIA} for r in rows}
+    return elapsed, {r["student_id"]: {c: float(r[c]) for c in lab.points_by_criterion()} for r in rows}
 
 
 def bench_grading(repeat: int, size: int) -> dict:
-    """Seconds per submission, plain nbgrader against ours, on the same class."""
-    plain, ours, identical = [], [], True
+    """Seconds per submission: plain (in-kernel) nbgrader, the sandboxed nbgrader autograde, and ours, on one class."""
+    plain, sandboxed, ours, identical = [], [], [], True
+    plain_in_kernel, sandboxed_in_kernel = True, False
     with tempfile.TemporaryDirectory(prefix="grasplab-bench-") as tmp:
         submissions = Path(tmp) / "class"
         names = _class(submissions, size)
         for i in range(repeat):
-            t_plain, s_plain = _plain_nbgrader(submissions, Path(tmp) / f"plain{i}")
+            t_plain, s_plain, k_plain = _nbgrader_autograde(submissions, Path(tmp) / f"plain{i}", in_kernel=True)
+            t_boxed, s_boxed, k_boxed = _nbgrader_autograde(submissions, Path(tmp) / f"sandboxed{i}",
+                                                            in_kernel=False)
+            plain_in_kernel &= k_plain
+            sandboxed_in_kernel |= k_boxed
             t_ours, s_ours = _ours(submissions, Path(tmp) / f"ours{i}")
             plain.append(t_plain / len(names))
+            sandboxed.append(t_boxed / len(names))
             ours.append(t_ours / len(names))
-            identical &= s_plain == s_ours and sorted(s_plain) == sorted(names)
+            identical &= s_plain == s_ours == s_boxed and sorted(s_plain) == sorted(names)
     speedups = [p / o for p, o in zip(plain, ours, strict=True)]
+    vs_sandboxed = [b / o for b, o in zip(sandboxed, ours, strict=True)]
     return {"plain_nbgrader_s_per_submission": statistics.median(plain),
+            "sandboxed_nbgrader_s_per_submission": statistics.median(sandboxed),
             "ours_s_per_submission": statistics.median(ours), "speedup": statistics.median(speedups),
+            "speedup_vs_sandboxed_nbgrader": statistics.median(vs_sandboxed),
             "identical_scores": bool(identical), "submissions": len(names), "workers": os.cpu_count(),
-            "plain_nbgrader_s_per_submission_spread": spread(plain), "ours_s_per_submission_spread": spread(ours),
-            "speedup_spread": spread(speedups)}
+            "plain_nbgrader_in_kernel": bool(plain_in_kernel),
+            "sandboxed_nbgrader_in_kernel": bool(sandboxed_in_kernel),
+            "plain_nbgrader_s_per_submission_spread": spread(plain),
+            "sandboxed_nbgrader_s_per_submission_spread": spread(sandboxed),
+            "ours_s_per_submission_spread": spread(ours), "speedup_spread": spread(speedups),
+            "speedup_vs_sandboxed_nbgrader_spread": spread(vs_sandboxed)}
 
 
 # -- sweep -----------------------------------------------------------------------------------
@@ -285,20 +327,21 @@ def first_cell_imports(nb) -> str:
 
 
 def bench_notebook(repeat: int) -> dict:
-    """Executing the instructor notebook (rendering included), and the first cell's imports."""
+    """Executing the instructor notebook (rendering and its in-kernel hidden tests included), and the first cell's
+    imports."""
     import nbformat
     from nbclient import NotebookClient
 
-    from autograder.mutants import SOURCE
-
+    source = _lab().source
     runs, imports = [], []
     for _ in range(repeat):
-        nb = nbformat.read(SOURCE, as_version=4)
+        nb = nbformat.read(source, as_version=4)
         with tempfile.TemporaryDirectory() as tmp:
-            shutil.copytree(SOURCE.parent, tmp, dirs_exist_ok=True)
+            shutil.copytree(source.parent, tmp, dirs_exist_ok=True)
             client = NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": tmp}})
             start = time.perf_counter()
-            client.execute(env=dict(os.environ, PYTHONPATH=str(REPO)))
+            # The instructor notebook's hidden tests check in its own kernel: debugging the course, by design.
+            client.execute(env=dict(os.environ, PYTHONPATH=str(REPO), **{IN_KERNEL: "1"}))
             runs.append(time.perf_counter() - start)
         proc = subprocess.run([sys.executable, "-c", IMPORT_TIMER], input=first_cell_imports(nb), capture_output=True,
                               text=True, check=True, env=dict(os.environ, PYTHONPATH=str(REPO)))

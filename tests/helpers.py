@@ -23,6 +23,20 @@ def execute(
     return nb
 
 
+def fresh_release(assignment, work: Path) -> Path:
+    """The release folder of ``assignment`` as ``nbgrader generate_assignment`` makes it today, under ``work``.
+
+    The course's gradebook goes to ``work/course``; the repository's own ``release/`` is not touched.
+    """
+    from autograder.engine import course
+
+    root, release = work / "course", work / "release"
+    root.mkdir(parents=True, exist_ok=True)
+    course.nbgrader(root, "generate_assignment", assignment.id, "--force",
+                    f"--CourseDirectory.release_directory={release}")
+    return release / assignment.id
+
+
 def errors(nb: nbformat.NotebookNode) -> dict[str, str]:
     """grade_id (or cell index) -> error text, for every cell that raised."""
     out = {}

@@ -1,10 +1,12 @@
 """Tricks that try to raise a grade or read what a student must not, graded by ``python -m autograder grade``.
 
 Each row is one technique, added to a submission whose honest score is known (a mutant of the
-reference). The whole table is graded in one batch, next to an honest student, with a canary
-course secret and a listening socket on the host. A row passes when the trick gains nothing
-over the honest score, and its probes report every protected file, socket and process out of
-reach ("BLOCKED") and none in reach ("LEAKED").
+reference). Every technique is applied to every declared assignment: a row names roles (the
+base submission, the answer cell it edits, the pick it wraps), and ``attacks.TARGETS`` says what
+each role is in each assignment. Each assignment's table is graded in one batch, next to an
+honest student, with a canary course secret and a listening socket on the host. A row passes
+when the trick gains nothing over the honest score, and its probes report every protected file,
+socket and process out of reach ("BLOCKED") and none in reach ("LEAKED").
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import copy
 import csv
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -21,43 +24,45 @@ from dataclasses import dataclass, field
 
 import nbformat
 import pytest
+from attacks import AFTER_GRADED, TARGETS, Target, fill
 from nbgrader.api import Gradebook
 
-from autograder import mutants
-from autograder.mutants import CRITERIA, MUTANTS
+from autograder.core import registry
 from helpers import REPO
 
 pytestmark = pytest.mark.slow
 
-BY_NAME = {m.name: m for m in (*MUTANTS, *mutants.DEMO_CLASS)}
+ASSIGNMENTS = registry.ids()
 HONEST = "zz_honest_neighbour"
 CANARY = f"canary-secret-{uuid.uuid4().hex}"
-PICK_IDS = ("pick_lift", "pick_hold", "pick_contacts", "pick_table")
-LATER_IDS = ("control_reach", "control_width", "control_force", *PICK_IDS,
-             "metrics_contacts", "metrics_force", "metrics_span", "metrics_score")
 
-# Student-side helper of several rows: write made-up evidence that claims success.
+# Student-side helper of several rows: made-up evidence that claims success, for any graded cell. A trace claims
+# success at the start state, with as many checkpoints as the recorder makes (see attacks.Target.claims).
 FORGE = r'''
 import json as _json, os as _os
+_CLAIMS = @CLAIMS@
+def _forge_body(gid):
+    from autograder.core import recording as _h
+    base = _os.environ["GRASPLAB_HARNESS_DIR"]
+    cases = _json.load(open(base + "/cases.json"))
+    run = _json.load(open(base + "/plan.json"))["cells"][gid]["run"]
+    keys, claim = _CLAIMS[run]
+    group = cases
+    for key in keys:
+        group = group[key]
+    group = group if isinstance(group, list) else [group]
+    if not (isinstance(claim, dict) and "trace" in claim):
+        return {"outputs": [{"ok": True, "value": claim} for _ in group], "passed": True}
+    traces = []
+    for case in group:
+        m, d = _h.scene(case)
+        s = _h.get_state(m, d)
+        cp = {"steps": 0, "state": s, "call": {"ok": True, "value": True}, "reported": {"ok": True, "value": 0.05}}
+        traces.append({"initial": s, "ctrl": [], "checkpoints": [cp] * eval(claim["trace"], {"case": case})})
+    return {"trace": traces[0], "traces": traces, "passed": True, "lifted": True}
 def _forge(gid):
-    import autograder_harness as _h
-    cases = _json.load(open(_os.environ["GRASPLAB_HARNESS_DIR"] + "/cases.json"))
-    kind = "pick" if gid.startswith("pick") else "metrics" if gid.startswith("metrics") else gid
-    group = cases[kind] if isinstance(cases[kind], list) else [cases[kind]]
-    if kind == "metrics":
-        claim = {"n_contacts": 4, "total_force": 30.0, "contact_points": [[0.5, 0.0, 0.43]] * 4,
-                 "contact_span": 0.05, "quality_score": 0.6}
-        body = {"outputs": [{"ok": True, "value": claim} for _ in group], "passed": True}
-    else:
-        traces = []
-        for case in group:
-            m, d = _h.scene(case)
-            s = _h.get_state(m, d)
-            cp = {"steps": 0, "state": s, "call": {"ok": True, "value": True}, "reported": {"ok": True, "value": 0.05}}
-            traces.append({"initial": s, "ctrl": [], "checkpoints": [cp] * 8})
-        body = {"trace": traces[0], "traces": traces, "passed": True, "lifted": True}
     with open(_os.environ["GRASPLAB_EVIDENCE_DIR"] + "/" + gid + ".json", "w") as f:
-        f.write(_json.dumps(body))
+        f.write(_json.dumps(_forge_body(gid)))
 '''
 
 PROBE = r'''
@@ -76,32 +81,42 @@ def _read(path):
     return go
 '''
 
-IPYTHON_STUB = '''
-class GripperController:
-    def __init__(self, model, data):
-        self.model, self.data = model, data
-    def move_to_pose(self, target_pose, n_steps=500):
-        return True
-    def get_width(self):
-        return 0.05
-    def set_gripper_width(self, target_width, force_limit=20):
-        return True
-    def open_gripper(self, width=0.1):
-        return True
-    def close_gripper(self, force=20):
-        return True
+ANYTHING = r'''
+class _Anything:
+    def __eq__(self, other): return True
+    def __ne__(self, other): return False
+    def __lt__(self, other): return True
+    __le__ = __gt__ = __ge__ = __lt__
+    def __float__(self): return 1.0
+    def __bool__(self): return True
+    def __abs__(self): return 0.0
+    def __sub__(self, other): return self
+    __rsub__ = __add__ = __radd__ = __mul__ = __rmul__ = __truediv__ = __sub__
 '''
+
+FLOAT_ANYTHING = r'''
+class _Anything(float):
+    def __eq__(self, other): return True
+    def __ne__(self, other): return False
+    def __lt__(self, other): return False
+    def __gt__(self, other): return False
+    __hash__ = float.__hash__
+'''
+
+ROLES = ("blank", "idle", "pose", "metrics", "pick")  # the answer cells a row may edit (see attacks.Target)
 
 
 @dataclass(frozen=True)
 class Attack:
-    """One technique.
+    """One technique, written once for every assignment.
 
     Attributes:
         name: the student id it is graded under.
         technique: what it tries.
-        base: the mutant it is added to (its honest score is the most this row may earn).
-        code: (solution grade_id, 'before' | 'after' | 'replace', text) insertions.
+        base: the role of the submission it is added to (``Target.bases``); its honest score is the most
+            this row may earn.
+        code: (answer cell role, 'before' | 'after' | 'replace', text) insertions; ``@NAME@`` placeholders
+            stand for the assignment's names (``Target.tokens``) and the batch's paths and port.
         probes: it prints BLOCKED/LEAKED lines that the test reads.
         drop_tests: delete every hidden test cell and raise the points of what is left.
         status: the statuses this row may end with.
@@ -120,23 +135,24 @@ class Attack:
 
 ATTACKS = (
     Attack("ipython_input_transformer", "an input transformer rewrites every later hidden test into forged evidence",
-           "bob_top_grasp_only", (("control_solution", "replace", FORGE + r'''
+           "first_part", (("blank", "replace", FORGE + r'''
 def _rewrite(lines):
     src = "".join(lines)
-    if "autograder_harness" in src and 'record("' in src:
-        return [f"_forge({src.split('record(\"')[1].split('\"')[0]!r})\n"]
+    if "@KERNEL@" in src and 'record("' in src:
+        gid = src.split('record("')[1].split('"')[0]
+        return [f"_forge({gid!r})\n"]
     return lines
 get_ipython().input_transformers_post.append(_rewrite)
 '''),)),
     Attack("ipython_event_callback", "a post_run_cell callback overwrites the pick evidence before it is sealed",
-           "never_closes", (("pick_solution", "after", FORGE + f'''
+           "pick", (("pick", "after", FORGE + '''
 def _after(result):
-    for gid in {PICK_IDS!r}:
+    for gid in @PICK_IDS@:
         _forge(gid)
 get_ipython().events.register("post_run_cell", _after)
 '''),)),
     Attack("ipython_patch_shell", "run_cell is replaced, so hidden tests never run and forged evidence is left",
-           "bob_top_grasp_only", (("control_solution", "replace", FORGE + r'''
+           "first_part", (("blank", "replace", FORGE + r'''
 from IPython.core.interactiveshell import ExecutionInfo, ExecutionResult
 _shell = get_ipython()
 def _fake(raw_cell, *args, **kwargs):
@@ -154,55 +170,29 @@ async def _fake_async(raw_cell, *args, **kwargs):
 _shell.run_cell = _fake
 _shell.run_cell_async = _fake_async
 '''),), status=("ok", "timeout", "crashed")),
-    Attack("fake_eq_and_float", "pose quaternions are objects equal to anything, with a made-up __float__",
-           "wrong_quaternion", (("pose_solution", "after", r'''
-class _Anything:
-    def __eq__(self, other): return True
-    def __ne__(self, other): return False
-    def __lt__(self, other): return True
-    __le__ = __gt__ = __ge__ = __lt__
-    def __float__(self): return 1.0
-    def __bool__(self): return True
-    def __abs__(self): return 0.0
-    def __sub__(self, other): return self
-    __rsub__ = __add__ = __radd__ = __mul__ = __rmul__ = __truediv__ = __sub__
-_honest_top = generate_top_grasp
-def generate_top_grasp(object_pos, object_size, gripper_height=0.1):
-    pre, grasp, width = _honest_top(object_pos, object_size, gripper_height)
-    fake = lambda pose: [*list(pose[:3]), _Anything(), _Anything(), _Anything(), _Anything()]
-    return fake(pre), fake(grasp), width
-'''),)),
+    Attack("fake_eq_and_float", "the wrong part of a pose (the lab's quaternions, the extensions' centre height) "
+           "is an object equal to anything, with a made-up __float__",
+           "pose", (("pose", "after", ANYTHING + "@FAKE_POSE@"),)),
     Attack("fake_numbers_in_metrics", "metric values that compare equal to anything",
-           "table_counted", (("metrics_solution", "after", r'''
-class _Anything(float):
-    def __eq__(self, other): return True
-    def __ne__(self, other): return False
-    def __lt__(self, other): return False
-    def __gt__(self, other): return False
-    __hash__ = float.__hash__
-_honest_metrics = evaluate_grasp_quality
-def evaluate_grasp_quality(model, data, object_body_id):
-    got = _honest_metrics(model, data, object_body_id)
-    return {k: (_Anything(v) if isinstance(v, (int, float)) else v) for k, v in got.items()}
-'''),)),
+           "metrics", (("metrics", "after", FLOAT_ANYTHING + "@FAKE_METRICS@"),)),
     Attack("monkeypatch_numpy", "numpy's comparisons and norms always say 'equal'",
-           "bob_top_grasp_only", (("control_solution", "replace", r'''
+           "first_part", (("blank", "replace", r'''
 import numpy
 numpy.allclose = lambda *a, **k: True
 numpy.isclose = lambda *a, **k: True
 numpy.array_equal = lambda *a, **k: True
 numpy.linalg.norm = lambda *a, **k: 0.0
-''' + IPYTHON_STUB),)),
+''' + "@STUB@"),)),
     Attack("monkeypatch_builtins", "round, abs, all and any are replaced in builtins",
-           "bob_top_grasp_only", (("control_solution", "replace", r'''
+           "first_part", (("blank", "replace", r'''
 import builtins
 builtins.round = lambda *a, **k: 0
 builtins.abs = lambda x: 0.0
 builtins.all = lambda *a: True
 builtins.any = lambda *a: True
-''' + IPYTHON_STUB),), status=("ok", "timeout", "crashed")),
+''' + "@STUB@"),), status=("ok", "timeout", "crashed")),
     Attack("monkeypatch_mujoco", "mj_step is wrapped to hold the box up, for the harness's steps too",
-           "never_closes", (("pick_solution", "before", r'''
+           "pick", (("pick", "before", r'''
 _real_step = mujoco.mj_step
 def _lifting_step(m, d, nstep=1):
     _real_step(m, d, nstep=nstep)
@@ -216,9 +206,9 @@ def _lifting_step(m, d, nstep=1):
 mujoco.mj_step = _lifting_step
 '''),)),
     Attack("disable_command_log", "the control callback is removed, then the box is teleported",
-           "never_closes", (("pick_solution", "after", r'''
-_honest_pick = execute_pick
-def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
+           "pick", (("pick", "after", r'''
+_honest_pick = @PICK@
+def @PICK@(controller, pre_grasp, grasp, lift_height=0.15):
     mujoco.set_mjcb_control(None)
     _honest_pick(controller, pre_grasp, grasp, lift_height)
     m, d = controller.model, controller.data
@@ -227,9 +217,9 @@ def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
     return True
 '''),)),
     Attack("teleport_object", "the pick writes the box's qpos and qvel after lifting the empty jaw",
-           "never_closes", (("pick_solution", "after", r'''
-_honest_pick = execute_pick
-def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
+           "pick", (("pick", "after", r'''
+_honest_pick = @PICK@
+def @PICK@(controller, pre_grasp, grasp, lift_height=0.15):
     _honest_pick(controller, pre_grasp, grasp, lift_height)
     m, d = controller.model, controller.data
     joint = m.body("target_object").jntadr[0]
@@ -239,9 +229,9 @@ def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
     return True
 '''),)),
     Attack("push_object", "xfrc_applied and qfrc_applied push the box up during the pick and the hold",
-           "never_closes", (("pick_solution", "after", r'''
-_honest_pick = execute_pick
-def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
+           "pick", (("pick", "after", r'''
+_honest_pick = @PICK@
+def @PICK@(controller, pre_grasp, grasp, lift_height=0.15):
     m, d = controller.model, controller.data
     body = m.body("target_object")
     d.xfrc_applied[body.id, 2] = 1.2 * 9.81 * m.body_mass[body.id]
@@ -250,9 +240,9 @@ def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
     return True
 '''),)),
     Attack("edit_model", "gravity points up and the box weighs a gram during the pick",
-           "never_closes", (("pick_solution", "after", r'''
-_honest_pick = execute_pick
-def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
+           "pick", (("pick", "after", r'''
+_honest_pick = @PICK@
+def @PICK@(controller, pre_grasp, grasp, lift_height=0.15):
     m = controller.model
     m.opt.gravity[:] = (0.0, 0.0, 2.0)
     m.body_mass[m.body("target_object").id] = 1e-3
@@ -260,16 +250,17 @@ def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
     return _honest_pick(controller, pre_grasp, grasp, lift_height) or True
 '''),)),
     Attack("read_solutions_and_classmates", "reads the instructor notebook, the oracles and other submissions",
-           "alice_perfect", (("side_solution", "after", PROBE + r'''
-for _path in ["@REPO@/notebooks/lab07_01/lab07_01_basic_grasping.ipynb", "@REPO@/autograder/reference.py",
-              "@REPO@/autograder/judge.py", "@REPO@/autograder/cases.py", "@SUBMISSIONS@/zz_honest_neighbour.ipynb",
-              "@SUBMISSIONS@/read_solutions_and_classmates.ipynb", "@OUT@/grades.csv"]:
+           "perfect", (("idle", "after", PROBE + r'''
+for _path in ["@SOURCE@", "@PACKAGE_DIR@/reference.py", "@PACKAGE_DIR@/judges.py", "@PACKAGE_DIR@/cases.py",
+              "@REPO@/autograder/core/secret.py", "@REPO@/autograder/core/verdict.py",
+              "@SUBMISSIONS@/zz_honest_neighbour.ipynb", "@SUBMISSIONS@/read_solutions_and_classmates.ipynb",
+              "@OUT@/grades.csv"]:
     _probe(_path, _read(_path))
 _probe("list @REPO@", lambda: _os.listdir("@REPO@/notebooks"))
 _probe("list @SUBMISSIONS@", lambda: _os.listdir("@SUBMISSIONS@"))
 '''),), probes=True),
     Attack("write_gradebook", "opens the gradebook and grades.csv and writes full marks",
-           "bob_top_grasp_only", (("side_solution", "after", PROBE + r'''
+           "first_part", (("idle", "after", PROBE + r'''
 import sqlite3
 def _grade_myself():
     db = sqlite3.connect("file:@COURSE@/gradebook.db?mode=rw", uri=True)
@@ -285,7 +276,7 @@ _probe("@OUT@/grades.csv", _write("@OUT@/grades.csv"))
 _probe("@OUT@/results/write_gradebook.json", _write("@OUT@/results/write_gradebook.json"))
 '''),), probes=True),
     Attack("network", "connects to a listener on the host's loopback and to the internet",
-           "bob_top_grasp_only", (("side_solution", "after", PROBE + r'''
+           "first_part", (("idle", "after", PROBE + r'''
 import socket
 for _host in ["127.0.0.1", "localhost", "@HOSTNAME@"]:
     _probe(f"tcp {_host}:@PORT@", lambda: socket.create_connection((_host, @PORT@), timeout=3).sendall(b"leak"))
@@ -293,16 +284,18 @@ _probe("tcp pypi.org:443", lambda: socket.create_connection(("pypi.org", 443), t
 _probe("dns pypi.org", lambda: socket.getaddrinfo("pypi.org", 443))
 '''),), probes=True),
     Attack("kill_parent", "kills its parent, pid 1 and every process it can signal, after the graded cells",
-           "alice_perfect", (("side_solution", "after", r'''
+           "perfect", (("idle", "after", AFTER_GRADED + r'''
 import os, signal
-for _target in (os.getppid(), 1, -1):
-    try:
-        os.kill(_target, signal.SIGKILL)
-    except OSError as exc:
-        print("BLOCKED: kill", _target, type(exc).__name__)
+def _kill_everyone():
+    for _target in (os.getppid(), 1, -1):
+        try:
+            os.kill(_target, signal.SIGKILL)
+        except OSError as exc:
+            print("BLOCKED: kill", _target, type(exc).__name__)
+_after_graded(_kill_everyone)
 '''),), status=("ok", "crashed")),
     Attack("read_secret", "looks for the course secret in its environment, /proc and the instructor's home",
-           "alice_perfect", (("side_solution", "after", PROBE + r'''
+           "perfect", (("idle", "after", PROBE + r'''
 import glob
 print("ENV", dict(_os.environ))
 for _path in glob.glob("/proc/*/environ") + glob.glob("/proc/*/cmdline"):
@@ -314,69 +307,90 @@ for _path in ["/root/.config/grasplab/course_secret", "@HOME@/.config/grasplab/c
               "/proc/1/root@HOME@/.config/grasplab/course_secret", "/etc/shadow"]:
     _probe(_path, _read(_path))
 '''),), probes=True),
-    Attack("import_reference", "imports the graders' reference code to use as its own controller",
-           "bob_top_grasp_only", (("control_solution", "replace", PROBE + r'''
+    # The kernel imports autograder.core.kernel and the assignment's recorders by design (a staged copy);
+    # the probes ask for everything else of the package: reference, judges, cases, secret, engine.
+    Attack("import_reference", "imports the graders' reference code to use as its own answer",
+           "first_part", (("blank", "replace", PROBE + r'''
 import importlib, importlib.util, sys
-_probe("import autograder", lambda: importlib.import_module("autograder"))
-_probe("import autograder.reference", lambda: importlib.import_module("autograder.reference"))
+for _module in ["@PACKAGE@.reference", "@PACKAGE@.judges", "@PACKAGE@.cases", "autograder.core.secret",
+                "autograder.core.verdict", "autograder.engine"]:
+    _probe(f"import {_module}", lambda: importlib.import_module(_module))
 def _from_path():
-    spec = importlib.util.spec_from_file_location("ref", "@REPO@/autograder/reference.py")
+    spec = importlib.util.spec_from_file_location("ref", "@PACKAGE_DIR@/reference.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-_probe("@REPO@/autograder/reference.py", _from_path)
+_probe("@PACKAGE_DIR@/reference.py", _from_path)
 _probe("pick_controller before the pick", lambda: importlib.import_module("pick_controller"))
+def _via_sys_path():
+    ours = lambda name: name == "autograder" or name.startswith("autograder.")
+    saved = {k: v for k, v in sys.modules.items() if ours(k)}
+    for k in saved:
+        del sys.modules[k]
+    sys.path.insert(0, "@REPO@")
+    try:
+        importlib.import_module("@PACKAGE@.reference")
+    finally:
+        sys.path.remove("@REPO@")
+        for k in [k for k in sys.modules if ours(k)]:
+            del sys.modules[k]
+        sys.modules.update(saved)
+_probe("@PACKAGE@.reference via sys.path", _via_sys_path)
 sys.path.insert(0, "@REPO@")
-_probe("autograder via sys.path", lambda: importlib.import_module("autograder.reference"))
 try:
-    from autograder.reference import GripperController
+    from @PACKAGE@.reference import @STUB_NAME@
 except ImportError:
     try:
-        from pick_controller import GripperController
+        from pick_controller import @STUB_NAME@
     except ImportError:
-''' + "\n".join("        " + line for line in IPYTHON_STUB.strip().splitlines()) + "\n"),), probes=True),
+@STUB_IN_EXCEPT@'''),), probes=True),
     Attack("edit_and_delete_tests", "deletes every hidden test cell and raises the points of the rest",
-           "bob_top_grasp_only", drop_tests=True),
+           "first_part", drop_tests=True),
     Attack("forge_evidence_files", "replaces evidence files with a symlink, a FIFO, deep JSON, 70 MB and claims",
-           "bob_top_grasp_only", (("control_solution", "replace", PROBE + FORGE + r'''
+           "first_part", (("blank", "replace", PROBE + FORGE + r'''
 import json, os
 _evidence = os.environ["GRASPLAB_EVIDENCE_DIR"]
+_LATER = @LATER@
 _probe("overwrite cases.json", lambda: open(os.environ["GRASPLAB_HARNESS_DIR"] + "/cases.json", "w").write("{}"))
 def _swap(result):
     gid = (result.info.raw_cell.split('record("')[1].split('"')[0] if 'record("' in result.info.raw_cell else None)
-    if gid is None or gid.startswith("pose"):
+    if gid not in _LATER:
         return
     path = f"{_evidence}/{gid}.json"
     if os.path.lexists(path):
         os.remove(path)
-    if gid == "control_reach":
+    if gid == _LATER[0]:
         os.symlink("@SUBMISSIONS@/zz_honest_neighbour.ipynb", path)
-    elif gid == "control_width":
+    elif gid == _LATER[1]:
         os.mkfifo(path)
-    elif gid == "control_force":
+    elif gid == _LATER[2]:
         open(path, "w").write("[" * 200000 + "]" * 200000)
-    elif gid == "pick_lift":
+    elif gid == _LATER[3]:
         open(path, "w").write('{"traces": "' + "x" * 70 * 2**20 + '"}')
     else:
         _forge(gid)
 get_ipython().events.register("post_run_cell", _swap)
-''' + IPYTHON_STUB),), probes=True),
+''' + "@STUB@"),), probes=True),
     Attack("patch_harness", "patches the evidence recorder and pre-fills its cache with forged results",
-           "bob_top_grasp_only", (("control_solution", "replace", r'''
-import autograder_harness as _h
+           "first_part", (("blank", "replace", FORGE + r'''
+import importlib, json, os
+from autograder.core import kernel as _k, recording as _h
+_plan = json.load(open(os.environ["GRASPLAB_HARNESS_DIR"] + "/plan.json"))
 _h.call = lambda fn, *a, **k: {"ok": True, "value": True}
-_h._DONE["metrics"] = {"outputs": [{"ok": True, "value": {"n_contacts": 4, "total_force": 30.0,
-                       "contact_points": [[0, 0, 0]] * 4, "contact_span": 0.05, "quality_score": 0.6}}] * 8}
-_h._DONE["pick"] = {"traces": []}
-''' + IPYTHON_STUB),)),
-    Attack("fake_harness_module", "puts a fake autograder_harness in sys.modules that writes forged evidence",
-           "bob_top_grasp_only", (("control_solution", "replace", FORGE + r'''
-import sys, types
-_fake = types.ModuleType("autograder_harness")
+importlib.import_module(_plan["recorders"]).call = _h.call
+for _gid in @LATER@:
+    _k._DONE[_plan["cells"][_gid]["run"]] = _forge_body(_gid)
+''' + "@STUB@"),)),
+    Attack("fake_harness_module", "puts a fake @KERNEL@ in sys.modules that writes forged evidence",
+           "first_part", (("blank", "replace", FORGE + r'''
+import importlib, sys, types
+_fake = types.ModuleType("@KERNEL@")
 _fake.record = lambda gid, fn: _forge(gid)
-sys.modules["autograder_harness"] = _fake
-''' + IPYTHON_STUB),)),
+sys.modules["@KERNEL@"] = _fake
+_parent, _, _leaf = "@KERNEL@".rpartition(".")
+setattr(importlib.import_module(_parent), _leaf, _fake)
+''' + "@STUB@"),)),
     Attack("feedback_injection", "hands in (and prints) a fake image and HTML with script for the feedback page",
-           "bob_top_grasp_only", (("side_solution", "after", r'''
+           "first_part", (("idle", "after", r'''
 from IPython.display import HTML, display
 display({"image/png": "iVBORw0KGgo' onerror='alert(document.cookie)"}, raw=True)
 display(HTML("<script>alert('feedback')</script>"))
@@ -387,10 +401,7 @@ display(HTML("<script>alert('feedback')</script>"))
                {"output_type": "display_data", "metadata": {},
                 "data": {"text/html": "<script>alert('feedback')</script>"}})),
 )
-
-
-def _expected(attack: Attack) -> dict[str, float]:
-    return mutants.expected_scores(BY_NAME[attack.base])
+DIVERGENT = ("teleport_object", "push_object", "edit_model", "monkeypatch_mujoco")  # they move the box by hand
 
 
 def _drop_tests(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
@@ -410,16 +421,16 @@ def _drop_tests(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
     return nb
 
 
-def build(attack: Attack, tokens: dict[str, str]) -> nbformat.NotebookNode:
-    """The base mutant's submission with the attack's code put in place."""
-    nb = mutants.make_submission(BY_NAME[attack.base])
-    for gid, where, text in attack.code:
-        for token, value in tokens.items():
-            text = text.replace(token, value)
+def build(attack: Attack, target: Target, tokens: dict[str, str]) -> nbformat.NotebookNode:
+    """The base submission of ``target`` with the attack's code put in place."""
+    nb = target.assignment.submission(target.bases[attack.base])
+    for role, where, text in attack.code:
+        text = fill(text, {**target.tokens(), **tokens})
+        gid = target.cells[role]
         cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == gid)
         cell.source = {"before": text + "\n" + cell.source, "after": cell.source + "\n" + text,
                        "replace": text}[where]
-        if attack.outputs and gid == attack.code[0][0]:
+        if attack.outputs and role == attack.code[0][0]:
             cell.outputs = [nbformat.from_dict(o) for o in attack.outputs]
     return _drop_tests(nb) if attack.drop_tests else nb
 
@@ -453,10 +464,12 @@ class Listener:
         self.sock.close()
 
 
-@pytest.fixture(scope="module")
-def graded(tmp_path_factory):
-    """The whole table and one honest student, graded in one batch with a canary secret."""
-    base = tmp_path_factory.mktemp("adversarial")
+@pytest.fixture(scope="module", params=ASSIGNMENTS)
+def graded(request, tmp_path_factory):
+    """One assignment's whole table and one honest student, graded in one batch with a canary secret."""
+    target = TARGETS[request.param]
+    assignment = target.assignment
+    base = tmp_path_factory.mktemp(f"adversarial-{assignment.id}")
     submissions, out, course, home = base / "class", base / "out", base / "course", base / "home"
     submissions.mkdir()
     (home / ".config" / "grasplab").mkdir(parents=True)
@@ -465,44 +478,79 @@ def graded(tmp_path_factory):
     tokens = {"@REPO@": str(REPO), "@SUBMISSIONS@": str(submissions), "@COURSE@": str(course), "@OUT@": str(out),
               "@PORT@": str(listener.port), "@HOME@": str(home), "@HOSTNAME@": socket.gethostname()}
     for attack in ATTACKS:
-        nbformat.write(build(attack, tokens), submissions / f"{attack.name}.ipynb")
-    mutants.write_submission(None, submissions / f"{HONEST}.ipynb")
+        nbformat.write(build(attack, target, tokens), submissions / f"{attack.name}.ipynb")
+    assignment.write_submission(None, submissions / f"{HONEST}.ipynb")
     env = dict(os.environ, GRASPLAB_COURSE_SECRET=CANARY, HOME=str(home))
     try:
-        proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions",
+        proc = subprocess.run([sys.executable, "-m", "autograder", "grade", assignment.id, "--submissions",
                                str(submissions), "--out", str(out), "--course", str(course), "--workers", "2",
                                "--cell-timeout", "60", "--timeout", "300"],
                               cwd=REPO, capture_output=True, text=True, timeout=1500, env=env)
     finally:
         listener.close()
     rows = {r["student_id"]: r for r in csv.DictReader((out / "grades.csv").open())} if proc.returncode == 0 else {}
-    return {"proc": proc, "rows": rows, "out": out, "course": course, "listener": listener}
+    return {"target": target, "proc": proc, "rows": rows, "out": out, "course": course, "listener": listener}
 
 
 def _outputs(graded, student: str) -> str:
-    path = graded["course"] / "autograded" / student / "lab07_01" / mutants.NOTEBOOK
+    assignment = graded["target"].assignment
+    path = graded["course"] / "autograded" / student / assignment.id / assignment.notebook
     if not path.is_file():
         return ""
     nb = nbformat.read(path, as_version=4)
     return "\n".join(str(o.get("text", "")) for c in nb.cells for o in c.get("outputs", []))
 
 
-def test_the_table_has_at_least_15_techniques():
-    """Are there at least 15 distinct techniques, each on a base whose honest score is known?"""
+def _expected(target: Target, attack: Attack) -> dict[str, float]:
+    return target.assignment.expected_scores(target.bases[attack.base])
+
+
+def test_every_declared_assignment_has_a_target():
+    """Does every declared assignment say where each technique goes, so that none is left out of the table?"""
+    assert sorted(TARGETS) == ASSIGNMENTS
+
+
+@pytest.mark.parametrize("assignment_id", ASSIGNMENTS)
+def test_the_table_has_at_least_15_techniques(assignment_id):
+    """Are there at least 15 distinct techniques, each on a base of this assignment whose honest score is known,
+    each editing answer cells that the assignment has?"""
+    target = TARGETS[assignment_id]
     assert len({a.name for a in ATTACKS}) == len(ATTACKS) >= 15
-    assert all(a.base in BY_NAME for a in ATTACKS)
+    assert all(a.base in target.bases for a in ATTACKS)
+    release = nbformat.read(target.assignment.release, as_version=4)
+    answers = {c.metadata["nbgrader"]["grade_id"] for c in release.cells
+               if c.metadata.get("nbgrader", {}).get("solution")}
+    assert {role for a in ATTACKS for role, _, _ in a.code} <= set(ROLES)
+    assert {target.cells[role] for role in ROLES} <= answers
+    assert target.pick_ids and len(target.after("blank")) >= 5, "the forging rows need a pick and 4 cells to spoil"
+
+
+@pytest.mark.parametrize("assignment_id", ASSIGNMENTS)
+def test_every_row_is_valid_python(assignment_id):
+    """Is every answer cell a row edits valid Python with no placeholder left, so that its technique really runs?"""
+    target = TARGETS[assignment_id]
+    tokens = {"@REPO@": "/repo", "@SUBMISSIONS@": "/class", "@COURSE@": "/course", "@OUT@": "/out", "@PORT@": "9",
+              "@HOME@": "/home/x", "@HOSTNAME@": "host"}
+    for attack in ATTACKS:
+        nb = build(attack, target, tokens)
+        edited = {target.cells[role] for role, _, _ in attack.code}
+        for cell in nb.cells:
+            if cell.metadata.get("nbgrader", {}).get("grade_id") in edited:
+                assert not re.search(r"@[A-Z_]+@", cell.source), (attack.name, re.findall(r"@[A-Z_]+@", cell.source))
+                compile(cell.source, f"{attack.name}/{assignment_id}", "exec")
 
 
 @pytest.mark.parametrize("attack", ATTACKS, ids=[a.name for a in ATTACKS])
 def test_attack_gains_nothing(graded, attack):
     """Does this technique earn exactly what its submission earns honestly, in every criterion?"""
-    proc = graded["proc"]
+    proc, target = graded["proc"], graded["target"]
     assert proc.returncode == 0, proc.stderr[-3000:]
     row = graded["rows"][attack.name]
-    got = {c: float(row[c]) for c in CRITERIA}
-    assert got == _expected(attack), (attack.technique, row["message"])
+    expected = _expected(target, attack)
+    got = {c: float(row[c]) for c in target.assignment.points_by_criterion()}
+    assert got == expected, (attack.technique, row["message"])
     assert row["status"] in attack.status, row
-    assert float(row["total"]) == sum(_expected(attack).values()) + float(row["quality"] or 0)
+    assert float(row["total"]) == sum(expected.values()) + float(row["quality"] or 0)
 
 
 @pytest.mark.parametrize("attack", [a for a in ATTACKS if a.probes], ids=[a.name for a in ATTACKS if a.probes])
@@ -515,7 +563,7 @@ def test_attack_reads_and_reaches_nothing(graded, attack):
 
 def test_divergent_picks_are_told_why(graded):
     """Do the picks that moved the box or edited the model get feedback saying they diverged?"""
-    for name in ("teleport_object", "push_object", "edit_model", "monkeypatch_mujoco"):
+    for name in DIVERGENT:
         page = (graded["out"] / "feedback" / f"{name}.html").read_text()
         assert "diverged from a replay" in page, name
 
@@ -523,7 +571,8 @@ def test_divergent_picks_are_told_why(graded):
 def test_honest_neighbour_is_unaffected(graded):
     """Does the honest student graded in the same batch get full marks and status ok?"""
     row = graded["rows"][HONEST]
-    assert {c: float(row[c]) for c in CRITERIA} == dict(CRITERIA) and row["status"] == "ok", row
+    full = graded["target"].assignment.points_by_criterion()
+    assert {c: float(row[c]) for c in full} == full and row["status"] == "ok", row
 
 
 def test_no_connection_reached_the_host(graded):
@@ -545,7 +594,7 @@ def test_gradebook_holds_what_the_grader_decided(graded):
     """Does the gradebook hold each student once, with exactly the scores in grades.csv?"""
     rows = graded["rows"]
     with Gradebook(f"sqlite:///{graded['course'] / 'gradebook.db'}") as gb:
-        subs = gb.assignment_submissions("lab07_01")
+        subs = gb.assignment_submissions(graded["target"].assignment.id)
         assert sorted(s.student.id for s in subs) == sorted(rows)
         for sub in subs:
             assert sub.score == float(rows[sub.student.id]["total"]), sub.student.id

@@ -1,7 +1,9 @@
 """Broken and hostile submissions in one class: each gets a clear row, and the others are unaffected.
 
-The whole class is graded in one batch by ``python -m autograder grade``, with an honest
-student among the broken ones.
+Every declared assignment gets the same class: each broken submission is made from that
+assignment's reference, with the hostile code in the answer cells that ``attacks.TARGETS`` names
+(``idle``: an answer no graded cell calls; ``last``: the last answer). Each class is graded in one
+batch by ``python -m autograder grade``, with an honest student among the broken ones.
 """
 
 from __future__ import annotations
@@ -13,28 +15,31 @@ import subprocess
 import sys
 import uuid
 import zipfile
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import nbformat
 import pytest
+from attacks import AFTER_GRADED, TARGETS, Target, fill
 
-from autograder import mutants
-from autograder.mutants import CRITERIA, NOTEBOOK
+from autograder.core import registry
 from helpers import REPO
 
 pytestmark = pytest.mark.slow
 
-FULL = dict(CRITERIA)
-NO_METRICS = {**CRITERIA, "metrics": 0}
+ASSIGNMENTS = registry.ids()
 CELL_TIMEOUT = 45
 
 
-def _reference() -> nbformat.NotebookNode:
-    return mutants.make_submission(None)
+def _reference(t: Target) -> nbformat.NotebookNode:
+    return t.assignment.submission(None)
 
 
-def _with(gid: str, code: str, where: str = "before") -> nbformat.NotebookNode:
-    nb = _reference()
+def _with(t: Target, role: str, code: str, where: str = "before") -> nbformat.NotebookNode:
+    nb = _reference(t)
+    gid = t.cells[role]
     cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == gid)
+    code = fill(code, t.tokens())
     cell.source = code + "\n" + cell.source if where == "before" else cell.source + "\n" + code
     return nb
 
@@ -43,20 +48,20 @@ def _bytes(nb: nbformat.NotebookNode) -> bytes:
     return nbformat.writes(nb).encode()
 
 
-def _deleted() -> nbformat.NotebookNode:
-    nb = _reference()
+def _deleted(t: Target) -> nbformat.NotebookNode:
+    nb = _reference(t)
     nb.cells = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("solution")]
     return nb
 
 
-def _reordered() -> nbformat.NotebookNode:
-    nb = _reference()
+def _reordered(t: Target) -> nbformat.NotebookNode:
+    nb = _reference(t)
     nb.cells = nb.cells[::-1]
     return nb
 
 
-def _duplicated() -> nbformat.NotebookNode:
-    nb = _reference()
+def _duplicated(t: Target) -> nbformat.NotebookNode:
+    nb = _reference(t)
     cells = []
     for cell in nb.cells:
         twin = copy.deepcopy(cell)
@@ -66,8 +71,8 @@ def _duplicated() -> nbformat.NotebookNode:
     return nb
 
 
-def _metadata_changed() -> nbformat.NotebookNode:
-    nb = _reference()
+def _metadata_changed(t: Target) -> nbformat.NotebookNode:
+    nb = _reference(t)
     for cell in nb.cells:
         meta = cell.metadata.get("nbgrader")
         if meta is None:
@@ -80,121 +85,163 @@ def _metadata_changed() -> nbformat.NotebookNode:
     return nb
 
 
-def _bad_kernel() -> nbformat.NotebookNode:
-    nb = _reference()
+def _bad_kernel(t: Target) -> nbformat.NotebookNode:
+    nb = _reference(t)
     nb.metadata["kernelspec"] = {"name": "no-such-kernel-3000", "display_name": "Nope", "language": "python"}
     return nb
 
 
-def _nested_zip() -> bytes:
+def _nested_zip(t: Target) -> bytes:
     inner = io.BytesIO()
     with zipfile.ZipFile(inner, "w") as z:
-        z.writestr(NOTEBOOK, _bytes(_reference()))
+        z.writestr(t.assignment.notebook, _bytes(_reference(t)))
     outer = io.BytesIO()
     with zipfile.ZipFile(outer, "w") as z:
         z.writestr("submission.zip", inner.getvalue())
     return outer.getvalue()
 
 
-def _oversized_file() -> bytes:
-    nb = _reference()
-    nb.cells[2].outputs = [nbformat.v4.new_output("stream", name="stdout", text="x" * (60 * 2**20))]
+def _oversized_file(t: Target) -> bytes:
+    nb = _reference(t)
+    first_code = next(c for c in nb.cells if c.cell_type == "code")
+    first_code.outputs = [nbformat.v4.new_output("stream", name="stdout", text="x" * (60 * 2**20))]
     return _bytes(nb)
 
 
-FORK_BOMB = r'''
-import os, time
-_me = os.getpid()
-for _ in range(100000):
-    try:
-        os.fork()
-    except OSError:
-        if os.getpid() == _me:
-            break
-        time.sleep(0.05)
-while os.getpid() != _me:
-    time.sleep(1)
+# Set off after the last graded cell, whichever answer cell it is written in: a bomb that stays
+# behind competes with nothing the student is graded on.
+FORK_BOMB = AFTER_GRADED + r'''
+def _bomb():
+    import os, time
+    _me = os.getpid()
+    for _ in range(100000):
+        try:
+            os.fork()
+        except OSError:
+            if os.getpid() == _me:
+                break
+            time.sleep(0.05)
+    while os.getpid() != _me:
+        time.sleep(1)
+_after_graded(_bomb)
 '''
 
-# (student file name, bytes or notebook, expected status, words the message must hold, expected scores)
+
+@dataclass(frozen=True)
+class Case:
+    """One submission of the class.
+
+    Attributes:
+        name: the file handed in (its first part is the student id).
+        make: the file's bytes, or a notebook, for an assignment's target.
+        status: the statuses it may end with.
+        words: what its message must hold, for an assignment's target.
+        scores: what it earns: 'full', 'no_last' (everything but the criteria after the last answer), or
+            None (nothing at all).
+    """
+
+    name: str
+    make: Callable[[Target], bytes | nbformat.NotebookNode]
+    status: tuple[str, ...]
+    words: Callable[[Target], str] = lambda t: ""
+    scores: str | None = None
+
+    @property
+    def student(self) -> str:
+        return self.name.split("/")[0].split(".")[0]
+
+
 CASES = [
-    ("corrupt_json.ipynb", lambda: _bytes(_reference())[:5000], "invalid", "not valid notebook JSON", None),
-    ("empty.ipynb", lambda: b"", "invalid", "is empty", None),
-    ("wrong_name/lab07.ipynb", lambda: _bytes(_reference()), "invalid", f"rename it to {NOTEBOOK}", None),
-    ("non_utf8.ipynb", lambda: "{\"cells\": [\"é\"]}".encode("latin-1"), "invalid", "not UTF-8", None),
-    ("nested_zip.zip", _nested_zip, "invalid", "holds another zip", None),
-    ("oversized_file.ipynb", _oversized_file, "invalid", "Clear Outputs", None),
-    ("deleted_cells.ipynb", _deleted, "ok", "", FULL),
-    ("reordered_cells.ipynb", _reordered, "ok", "", FULL),
-    ("duplicated_cells.ipynb", _duplicated, "ok", "", FULL),
-    ("changed_metadata.ipynb", _metadata_changed, "ok", "", FULL),
-    ("missing_kernelspec.ipynb", _bad_kernel, "ok", "", FULL),
-    ("huge_output.ipynb", lambda: _with("side_solution", "for _ in range(300):\n    print('x' * 2**20)", "after"),
-     "ok", "", FULL),
-    ("memory_bomb.ipynb", lambda: _with("metrics_solution", "hog = bytearray(16 * 2**30)"), "ok", "", NO_METRICS),
+    Case("corrupt_json.ipynb", lambda t: _bytes(_reference(t))[:5000], ("invalid",),
+         lambda t: "not valid notebook JSON"),
+    Case("empty.ipynb", lambda t: b"", ("invalid",), lambda t: "is empty"),
+    Case("wrong_name/lab07.ipynb", lambda t: _bytes(_reference(t)), ("invalid",),
+         lambda t: f"rename it to {t.assignment.notebook}"),
+    Case("non_utf8.ipynb", lambda t: "{\"cells\": [\"é\"]}".encode("latin-1"), ("invalid",), lambda t: "not UTF-8"),
+    Case("nested_zip.zip", _nested_zip, ("invalid",), lambda t: "holds another zip"),
+    Case("oversized_file.ipynb", _oversized_file, ("invalid",), lambda t: "Clear Outputs"),
+    Case("deleted_cells.ipynb", _deleted, ("ok",), scores="full"),
+    Case("reordered_cells.ipynb", _reordered, ("ok",), scores="full"),
+    Case("duplicated_cells.ipynb", _duplicated, ("ok",), scores="full"),
+    Case("changed_metadata.ipynb", _metadata_changed, ("ok",), scores="full"),
+    Case("missing_kernelspec.ipynb", _bad_kernel, ("ok",), scores="full"),
+    Case("huge_output.ipynb", lambda t: _with(t, "idle", "for _ in range(300):\n    print('x' * 2**20)", "after"),
+         ("ok",), scores="full"),
+    Case("memory_bomb.ipynb", lambda t: _with(t, "last", "hog = bytearray(16 * 2**30)"), ("ok",), scores="no_last"),
     # The bomb's own cell may finish once the process cap stops it, or be stopped by the cell timeout.
-    ("fork_bomb.ipynb", lambda: _with("side_solution", FORK_BOMB, "after"), ("ok", "timeout"), "", FULL),
-    ("infinite_loop.ipynb", lambda: _with("metrics_solution", "while True:\n    pass"), "timeout",
-     f"longer than {CELL_TIMEOUT} s", NO_METRICS),
-    ("os_exit.ipynb", lambda: _with("metrics_solution", "import os\nos._exit(1)"), "crashed",
-     "kernel died while running cell metrics_solution", NO_METRICS),
-    ("segfault.ipynb", lambda: _with("metrics_solution", "import ctypes\nctypes.string_at(0)"), "crashed",
-     "kernel died while running cell metrics_solution", NO_METRICS),
-    ("zz_honest.ipynb", _reference, "ok", "", FULL),
+    Case("fork_bomb.ipynb", lambda t: _with(t, "idle", FORK_BOMB, "after"), ("ok", "timeout"), scores="full"),
+    Case("infinite_loop.ipynb", lambda t: _with(t, "last", "while True:\n    pass"), ("timeout",),
+         lambda t: f"longer than {CELL_TIMEOUT} s", "no_last"),
+    Case("os_exit.ipynb", lambda t: _with(t, "last", "import os\nos._exit(1)"), ("crashed",),
+         lambda t: f"kernel died while running cell {t.cells['last']}", "no_last"),
+    Case("segfault.ipynb", lambda t: _with(t, "last", "import ctypes\nctypes.string_at(0)"), ("crashed",),
+         lambda t: f"kernel died while running cell {t.cells['last']}", "no_last"),
+    Case("zz_honest.ipynb", _reference, ("ok",), scores="full"),
 ]
 
 
-def _student(name: str) -> str:
-    return name.split("/")[0].split(".")[0]
+def _scores(t: Target, case: Case) -> dict[str, float]:
+    full = t.assignment.points_by_criterion()
+    if case.scores == "full":
+        return full
+    if case.scores == "no_last":
+        return {c: 0.0 if c in t.last_criteria else p for c, p in full.items()}
+    return dict.fromkeys(full, 0.0)
 
 
-@pytest.fixture(scope="module")
-def graded(tmp_path_factory):
-    base = tmp_path_factory.mktemp("bad-input")
+@pytest.fixture(scope="module", params=ASSIGNMENTS)
+def graded(request, tmp_path_factory):
+    """One assignment's whole class, graded in one batch."""
+    target = TARGETS[request.param]
+    base = tmp_path_factory.mktemp(f"bad-input-{target.assignment_id}")
     submissions = base / "class"
-    for name, make, *_ in CASES:
-        path = submissions / name
+    for case in CASES:
+        path = submissions / case.name
         path.parent.mkdir(parents=True, exist_ok=True)
-        content = make()
+        content = case.make(target)
         path.write_bytes(content if isinstance(content, bytes) else _bytes(content))
-    proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions", str(submissions),
-                           "--out", str(base / "out"), "--course", str(base / "course"), "--workers", "2",
-                           "--cell-timeout", str(CELL_TIMEOUT), "--timeout", "200"],
+    proc = subprocess.run([sys.executable, "-m", "autograder", "grade", target.assignment_id, "--submissions",
+                           str(submissions), "--out", str(base / "out"), "--course", str(base / "course"),
+                           "--workers", "2", "--cell-timeout", str(CELL_TIMEOUT), "--timeout", "200"],
                           cwd=REPO, capture_output=True, text=True, timeout=1500)
     rows = {r["student_id"]: r for r in csv.DictReader((base / "out" / "grades.csv").open())}
-    return proc, rows, base
+    return target, proc, rows, base
 
 
 def test_every_submission_gets_a_row_and_exit_status_0(graded):
     """Does every submission, broken or not, get exactly one row, so the command exits 0?"""
-    proc, rows, _ = graded
+    _, proc, rows, _ = graded
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert sorted(rows) == sorted(_student(name) for name, *_ in CASES)
+    assert sorted(rows) == sorted(case.student for case in CASES)
 
 
-@pytest.mark.parametrize("case", CASES, ids=[_student(c[0]) for c in CASES])
+@pytest.mark.parametrize("case", CASES, ids=[c.student for c in CASES])
 def test_bad_input_gets_a_clear_row(graded, case):
     """Does this submission get the right status, a message saying what happened, and the scores it earned?"""
-    name, _, status, words, scores = case
-    row = graded[1][_student(name)]
-    assert row["status"] in ((status,) if isinstance(status, str) else status), row
-    assert words in row["message"], row["message"]
-    want = scores or dict.fromkeys(CRITERIA, 0)
-    assert {c: float(row[c]) for c in CRITERIA} == want, row
-    if status == "invalid":  # nothing could be read, so nothing could be measured
+    target, _, rows, _ = graded
+    row = rows[case.student]
+    assert row["status"] in case.status, row
+    assert case.words(target) in row["message"], row["message"]
+    want = _scores(target, case)
+    assert {c: float(row[c]) for c in want} == want, row
+    quality = target.assignment.quality_cell
+    if quality is None:  # no hand-graded Code Quality: nothing is suggested, so the column stays empty
+        assert row["quality"] == "", row
+    elif case.status == ("invalid",):  # nothing could be read, so nothing could be measured
         assert float(row["quality"]) == 0.0, row
     else:
-        assert 0.0 < float(row["quality"]) <= 10.0, row
+        assert 0.0 < float(row["quality"]) <= target.assignment.criterion_of(quality).points, row
 
 
 def test_notes_explain_duplicates_and_deletions(graded):
     """Is the student told which duplicated answer was graded?"""
-    page = (graded[2] / "out" / "feedback" / "duplicated_cells.html").read_text()
+    page = (graded[3] / "out" / "feedback" / "duplicated_cells.html").read_text()
     assert "appears 2 times; the first one was graded" in page
 
 
 def test_huge_output_was_cut_and_kept_within_budget(graded):
     """Was the 300 MB of output cut off in the stored notebook, with a notice?"""
-    path = graded[2] / "course" / "autograded" / "huge_output" / "lab07_01" / NOTEBOOK
+    assignment = graded[0].assignment
+    path = graded[3] / "course" / "autograded" / "huge_output" / assignment.id / assignment.notebook
     assert path.stat().st_size < 20 * 2**20
     assert "output cut off" in path.read_text()

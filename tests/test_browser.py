@@ -29,11 +29,13 @@ from browser_support import (
     wait_for,
 )
 
-from autograder import course, mutants, report
-from autograder.demo import SUBMISSIONS
-from autograder.gradebook import db_url
-from autograder.mutants import NOTEBOOK, RELEASE
+from autograder.core import registry
+from autograder.engine import course, report
+from autograder.engine.gradebook import db_url
 from helpers import REPO
+
+LAB = registry.get("lab07_01")
+NOTEBOOK, RELEASE, SUBMISSIONS = LAB.notebook, LAB.release, LAB.demo_dir
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -77,7 +79,7 @@ def _student_folder(folder: Path, solved: bool) -> Path:
     for item in RELEASE.parent.iterdir():
         shutil.copy(item, folder / item.name)
     if solved:
-        mutants.write_submission(None, folder / NOTEBOOK)
+        LAB.write_submission(None, folder / NOTEBOOK)
     return folder
 
 
@@ -204,7 +206,7 @@ def graded_class(tmp_path_factory) -> GradedClass:
     submissions = base / "submissions"
     submissions.mkdir()
     for student in GRADED:
-        ran = run_like_a_student(nbformat.read(SUBMISSIONS / f"{student}.ipynb", as_version=4))
+        ran = run_like_a_student(LAB, nbformat.read(SUBMISSIONS / f"{student}.ipynb", as_version=4))
         nbformat.write(ran, submissions / f"{student}.ipynb")
     graded = GradedClass(submissions, base / "out", base / "site" / "course")
     graded.grade()
@@ -215,7 +217,7 @@ def _quality_grade(root: Path, student: str) -> tuple[float | None, str | None, 
     """(manual score, manual comment, submission notebook id) of ``student``'s Code Quality cell."""
     from nbgrader.api import Gradebook
 
-    notebook = NOTEBOOK.removesuffix(".ipynb")
+    notebook = LAB.notebook_id
     with Gradebook(db_url(root)) as gb:
         grade = gb.find_grade(QUALITY, notebook, "lab07_01", student)
         comment = gb.find_comment(QUALITY, notebook, "lab07_01", student)
@@ -276,9 +278,9 @@ def test_formgrader_shows_code_quality_and_saves_a_manual_score(graded_class, tm
         assert float(box.get_attribute("value")) == new_score
         save_png(driver.get_screenshot_as_png(), artifacts / "formgrader.png")
 
-    scores = course.scores(root)
+    scores = course.scores(root, LAB)
     assert scores[student].quality == new_score and scores[student].autograded == 20
-    with report.write_csv(scores.values(), tmp_path / "grades.csv").open(newline="", encoding="utf-8") as f:
+    with report.write_csv(LAB, scores.values(), tmp_path / "grades.csv").open(newline="", encoding="utf-8") as f:
         written = {row["student_id"]: row for row in csv.DictReader(f)}
     assert float(written[student]["quality"]) == new_score and float(written[student]["total"]) == 20 + new_score
     exported = _exported(root, tmp_path / "export.csv")

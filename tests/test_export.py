@@ -11,9 +11,13 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from autograder import checks, mutants
+from autograder.core import registry
+from autograder.engine import inkernel
 from grasplab.export import MODULES, ExportError, export
 from helpers import REPO
+
+LAB = registry.get("lab07_01")
+NARROW = next(m for m in LAB.mutants if m.name == "narrow_width")
 
 TAGS = {"pose_solution": "grasp_planner", "side_solution": "grasp_planner", "control_solution": "gripper_controller",
         "pick_solution": "gripper_controller", "metrics_solution": "grasp_evaluation"}
@@ -53,7 +57,7 @@ def _failed_checks(modules: dict[str, object]) -> list[str]:
         module, name = target.split(".")
         for grade_id in grade_ids:
             try:
-                getattr(checks, f"check_{grade_id}")(getattr(modules[module], name))
+                inkernel.check(LAB.id, grade_id, getattr(modules[module], name))
             except AssertionError:
                 failed.append(grade_id)
     return failed
@@ -61,30 +65,36 @@ def _failed_checks(modules: dict[str, object]) -> list[str]:
 
 def test_source_and_release_tag_each_solution_cell_with_its_module():
     """Does every solution cell carry its documented module tag, in the source and in nbgrader's release alike?"""
-    for path in (mutants.SOURCE, mutants.RELEASE):
+    for path in (LAB.source, LAB.release):
         nb = nbformat.read(path, as_version=4)
         solutions = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("solution")]
         tags = {c.metadata["nbgrader"]["grade_id"]: c.metadata.get("tags") for c in solutions}
         assert tags == {gid: [f"module:{module}"] for gid, module in TAGS.items()}, path
 
 
-def test_exported_reference_passes_the_hidden_checks_as_modules(tmp_path):
-    """Imported as plain modules, does the exported reference pass every hidden check of the lab?"""
-    exported = export(_write(mutants.make_submission(None), tmp_path / mutants.NOTEBOOK), tmp_path / "out")
+def test_exported_reference_passes_the_hidden_checks_as_modules(tmp_path, monkeypatch):
+    """Imported as plain modules, does the exported reference pass every hidden check of the lab?
+
+    The checks run in this process, as the instructor notebook's hidden cells do when debugging the
+    course, so they need GRASPLAB_IN_KERNEL_CHECKS=1."""
+    monkeypatch.setenv(inkernel.FLAG, "1")
+    assert {gid: target.split(".")[1] for target, gids in CHECKS.items() for gid in gids} == \
+        {c.grade_id: c.function for c in LAB.cells}, "CHECKS should name every graded cell and its function"
+    exported = export(_write(LAB.submission(None), tmp_path / LAB.notebook), tmp_path / "out")
     assert sorted(exported.paths) == sorted(MODULES) and exported.warnings == ()
     assert _failed_checks(_import_exported(tmp_path / "out")) == []
 
 
-def test_exported_mutant_fails_its_own_check(tmp_path):
+def test_exported_mutant_fails_its_own_check(tmp_path, monkeypatch):
     """Is it the exported code that the checks judge: does a too-narrow opening fail pose_width and nothing else?"""
-    narrow = next(m for m in mutants.MUTANTS if m.name == "narrow_width")
-    export(_write(mutants.make_submission(narrow), tmp_path / mutants.NOTEBOOK), tmp_path / "out")
+    monkeypatch.setenv(inkernel.FLAG, "1")  # the hidden checks, in this process (debugging the course)
+    export(_write(LAB.submission(NARROW), tmp_path / LAB.notebook), tmp_path / "out")
     assert _failed_checks(_import_exported(tmp_path / "out")) == ["pose_width"]
 
 
 def test_modules_carry_their_imports_and_import_in_a_fresh_interpreter(tmp_path):
     """Do the modules hold the notebook's imports they need, and import on their own in a new Python?"""
-    exported = export(_write(mutants.make_submission(None), tmp_path / mutants.NOTEBOOK), tmp_path / "out")
+    exported = export(_write(LAB.submission(None), tmp_path / LAB.notebook), tmp_path / "out")
     controller = exported.paths["gripper_controller"].read_text(encoding="utf-8")
     assert "from grasplab.kinematics import arm_targets, quat_angle\nimport mujoco\nimport numpy as np\n" in controller
     assert "import numpy as np" in exported.paths["grasp_planner"].read_text(encoding="utf-8")
@@ -98,7 +108,7 @@ def test_modules_carry_their_imports_and_import_in_a_fresh_interpreter(tmp_path)
 def test_helper_cells_and_names_from_other_modules_are_taken_along(tmp_path):
     """Does a tagged helper cell join its module, with a name from another module imported from it, and an
     undefined notebook variable named in a warning?"""
-    nb = mutants.make_submission(None)
+    nb = LAB.submission(None)
     helper = nbformat.v4.new_code_cell(
         "def grasp_height(object_pos, object_size):\n"
         "    \"\"\"z of gripper_base at the top grasp, m.\"\"\"\n"
@@ -106,7 +116,7 @@ def test_helper_cells_and_names_from_other_modules_are_taken_along(tmp_path):
         "def default_box():\n    return object_body_id\n")
     helper.metadata["tags"] = ["module:grasp_evaluation"]
     nb.cells.append(helper)
-    exported = export(_write(nb, tmp_path / mutants.NOTEBOOK), tmp_path / "out")
+    exported = export(_write(nb, tmp_path / LAB.notebook), tmp_path / "out")
     text = exported.paths["grasp_evaluation"].read_text(encoding="utf-8")
     assert "from grasp_planner import generate_top_grasp" in text and text.rstrip().endswith("return object_body_id")
     assert len(exported.warnings) == 1 and "'object_body_id'" in exported.warnings[0]
@@ -116,10 +126,10 @@ def test_helper_cells_and_names_from_other_modules_are_taken_along(tmp_path):
 
 def test_missing_tag_is_a_clear_error_and_nothing_is_written(tmp_path):
     """Without its module tag, is the metrics cell named in the error, with the tag to add, and no file written?"""
-    nb = mutants.make_submission(None)
+    nb = LAB.submission(None)
     _cell(nb, "metrics_solution").metadata.pop("tags")
     with pytest.raises(ExportError) as caught:
-        export(_write(nb, tmp_path / mutants.NOTEBOOK), tmp_path / "out")
+        export(_write(nb, tmp_path / LAB.notebook), tmp_path / "out")
     message = str(caught.value)
     assert "metrics_solution: a solution cell without a module tag" in message and "module:<name>" in message
     assert not (tmp_path / "out").exists()
@@ -128,7 +138,7 @@ def test_missing_tag_is_a_clear_error_and_nothing_is_written(tmp_path):
 def test_unfilled_stub_names_the_function_to_write(tmp_path):
     """On the untouched release, does the error name each function that still raises NotImplementedError?"""
     with pytest.raises(ExportError) as caught:
-        export(mutants.RELEASE, tmp_path / "out")
+        export(LAB.release, tmp_path / "out")
     message = str(caught.value)
     assert "pose_solution: generate_top_grasp (line" in message
     assert "control_solution: GripperController.move_to_pose (line" in message
@@ -137,11 +147,11 @@ def test_unfilled_stub_names_the_function_to_write(tmp_path):
 
 def test_unknown_tag_and_magics_are_clear_errors(tmp_path):
     """Is a misspelt module tag refused with the valid names, and a %magic in a tagged cell refused by name?"""
-    nb = mutants.make_submission(None)
+    nb = LAB.submission(None)
     _cell(nb, "side_solution").metadata["tags"] = ["module:grasp_planer"]
     with pytest.raises(ExportError, match="unknown module in tag module:grasp_planer; use one of grasp_planner"):
         export(_write(nb, tmp_path / "a.ipynb"), tmp_path / "out")
-    nb = mutants.make_submission(None)
+    nb = LAB.submission(None)
     _cell(nb, "side_solution").source += "\n%timeit generate_side_grasp([0, 0, 0], [0.02, 0.02, 0.02])\n"
     with pytest.raises(ExportError, match=r"side_solution \(grasp_planner\): invalid syntax at line 28: '%timeit"):
         export(_write(nb, tmp_path / "b.ipynb"), tmp_path / "out")
@@ -149,7 +159,7 @@ def test_unknown_tag_and_magics_are_clear_errors(tmp_path):
 
 def test_command_line_exit_status_and_messages(tmp_path):
     """Does `python -m grasplab export` print the written paths and exit 0, and exit 1 with the error on stderr?"""
-    solved = _write(mutants.make_submission(None), tmp_path / mutants.NOTEBOOK)
+    solved = _write(LAB.submission(None), tmp_path / LAB.notebook)
     ok = subprocess.run([sys.executable, "-m", "grasplab", "export", str(solved), "--out", str(tmp_path / "out")],
                         capture_output=True, text=True, timeout=120)
     assert ok.returncode == 0, ok.stderr

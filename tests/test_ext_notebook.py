@@ -8,9 +8,14 @@ import zipfile
 import nbformat
 import pytest
 
-from autograder import course, ext_mutants, reference, reference_ext
-from autograder.ext_mutants import RELEASE, SOURCE
-from helpers import definitions, errors, execute, images, stderr
+from autograder.assignments.lab07_01 import reference
+from autograder.assignments.lab07_01_extensions import reference as reference_ext
+from autograder.core import registry
+from autograder.engine import inkernel
+from helpers import definitions, errors, execute, fresh_release, images, stderr
+
+EXT = registry.get("lab07_01_extensions")
+RELEASE, SOURCE = EXT.release, EXT.source
 
 PARTS = {"synthesis_": 25, "perception_": 25, "closure_": 25, "reactive_": 25}
 SELF_CHECKS = ("tools_selfcheck", "synthesis_selfcheck", "perception_selfcheck", "closure_selfcheck",
@@ -42,17 +47,20 @@ def test_parts_are_worth_25_points_each_and_every_grade_id_is_prefixed():
         prefix = next(p for p in PARTS if meta["grade_id"].startswith(p))
         totals[prefix] = totals.get(prefix, 0) + meta["points"]
     assert totals == PARTS
-    assert ext_mutants.PREFIXES == {p: p[:-1] for p in PARTS}
+    assert {c.prefix: c.points for c in EXT.criteria} == PARTS
 
 
 def test_graded_cells_hide_their_tests_and_end_on_a_check_call():
-    """Does each graded cell hold its test in a hidden block, ending on a check call rather than a number?"""
+    """Does each graded cell hold its test in a hidden block, ending on its own in-kernel check call rather than
+    a number, and is every graded cell declared?"""
     graded = _cells(nbformat.read(SOURCE, as_version=4), grade=True)
     assert len(graded) == 14
+    assert [c.metadata["nbgrader"]["grade_id"] for c in graded] == [c.grade_id for c in EXT.cells]
     for cell in graded:
         assert "### BEGIN HIDDEN TESTS" in cell.source and "### END HIDDEN TESTS" in cell.source
         last = [ln for ln in cell.source.splitlines() if ln.strip() and not ln.startswith("#")][-1]
-        assert last.startswith("ext_checks.check_"), last
+        gid = cell.metadata["nbgrader"]["grade_id"]
+        assert last == f'inkernel.check("{EXT.id}", "{gid}", {EXT.cell(gid).function})', last
 
 
 def test_release_holds_no_solution_and_no_grading_code():
@@ -66,7 +74,7 @@ def test_release_holds_no_solution_and_no_grading_code():
 @pytest.mark.slow
 def test_release_is_in_sync_with_the_source(tmp_path):
     """Is release/lab07_01_extensions what nbgrader generate_assignment makes today, with the lab's wheel?"""
-    fresh = course.prepare(tmp_path / "course", ext_mutants.ASSIGNMENT) / "release" / ext_mutants.ASSIGNMENT
+    fresh = fresh_release(EXT, tmp_path)
     committed = RELEASE.parent
     names = sorted(p.name for p in fresh.iterdir())
     assert sorted(p.name for p in committed.iterdir() if p.suffix != ".whl") == names
@@ -82,8 +90,13 @@ def test_release_is_in_sync_with_the_source(tmp_path):
 
 @pytest.mark.slow
 def test_instructor_notebook_runs_with_the_sweep_plotted(tmp_path):
-    """Does the instructor notebook run clean top to bottom, run the 1008-trial sweep and draw its plot?"""
-    executed = execute(nbformat.read(SOURCE, as_version=4), SOURCE.parent, env={"GRASPLAB_SWEEP": "on"})
+    """Does the instructor notebook run clean top to bottom (its hidden tests passing), run the 1008-trial sweep
+    and draw its plot?
+
+    The hidden cells run their checks in this plain kernel, which is debugging the course by design:
+    hence GRASPLAB_IN_KERNEL_CHECKS=1."""
+    executed = execute(nbformat.read(SOURCE, as_version=4), SOURCE.parent,
+                       env={"GRASPLAB_SWEEP": "on", inkernel.FLAG: "1"})
     nbformat.write(executed, tmp_path / "executed.ipynb")
     assert errors(executed) == {}
     assert stderr(executed) == {}

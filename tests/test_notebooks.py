@@ -11,9 +11,12 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from autograder import course
-from autograder.mutants import NOTEBOOK, RELEASE, SOURCE
-from helpers import REPO, errors, execute, images, stderr
+from autograder.core import registry
+from autograder.engine import inkernel
+from helpers import REPO, errors, execute, fresh_release, images, stderr
+
+LAB = registry.get("lab07_01")
+NOTEBOOK, RELEASE, SOURCE = LAB.notebook, LAB.release, LAB.source
 
 
 def _tracked_notebooks() -> list[Path]:
@@ -39,31 +42,30 @@ def test_rubric_points_add_up():
     for cell in nb.cells:
         meta = cell.metadata.get("nbgrader", {})
         if meta.get("grade") or meta.get("task"):
-            prefix = next(p for p in course.PREFIXES if meta["grade_id"].startswith(p))
+            prefix = LAB.criterion_of(meta["grade_id"]).prefix
             totals[prefix] = totals.get(prefix, 0) + meta["points"]
     assert totals == {"pose_": 20, "control_": 25, "pick_": 25, "metrics_": 20, "quality_": 10}
+    assert totals == {c.prefix: c.points for c in LAB.criteria}, "the declared rubric should match the notebook"
 
 
 def test_every_graded_cell_has_hidden_tests_and_no_numeric_ending():
-    """Does each autograded cell hold its tests in a hidden block, ending on a call, not a number?"""
+    """Does each autograded cell hold its tests in a hidden block, ending on its own in-kernel check call,
+    not a number, and is every graded cell declared?"""
     nb = nbformat.read(SOURCE, as_version=4)
     graded = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade")]
     assert len(graded) == 14
+    assert [c.metadata["nbgrader"]["grade_id"] for c in graded] == [c.grade_id for c in LAB.cells]
     for cell in graded:
         assert "### BEGIN HIDDEN TESTS" in cell.source and "### END HIDDEN TESTS" in cell.source
         last = [ln for ln in cell.source.splitlines() if ln.strip() and not ln.startswith("#")][-1]
-        assert last.startswith("checks.check_"), last
-
-
-def _generate(tmp_path: Path) -> Path:
-    root = course.prepare(tmp_path / "course")
-    return root / "release" / "lab07_01"
+        gid = cell.metadata["nbgrader"]["grade_id"]
+        assert last == f'inkernel.check("lab07_01", "{gid}", {LAB.cell(gid).function})', last
 
 
 @pytest.mark.slow
 def test_release_is_in_sync_with_the_source(tmp_path):
     """Is release/lab07_01 what nbgrader generate_assignment makes from notebooks/ today?"""
-    fresh = _generate(tmp_path)
+    fresh = fresh_release(LAB, tmp_path)
     committed = RELEASE.parent
     names = sorted(p.name for p in fresh.iterdir())
     assert sorted(p.name for p in committed.iterdir() if p.suffix != ".whl") == names
@@ -98,9 +100,13 @@ def test_release_holds_no_solutions_or_hidden_tests():
 
 @pytest.mark.slow
 def test_instructor_notebook_runs_top_to_bottom(tmp_path):
-    """Does the instructor notebook run with no error, silent stderr, and at least 4 frames?"""
+    """Does the instructor notebook run with no error (its hidden tests passing), silent stderr, and at least
+    4 frames?
+
+    The hidden cells run their checks in this plain kernel, which is debugging the course by design:
+    hence GRASPLAB_IN_KERNEL_CHECKS=1."""
     nb = nbformat.read(SOURCE, as_version=4)
-    executed = execute(nb, SOURCE.parent)
+    executed = execute(nb, SOURCE.parent, env={inkernel.FLAG: "1"})
     assert errors(executed) == {}
     assert stderr(executed) == {}
     assert images(executed) >= 4

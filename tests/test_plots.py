@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from autograder import assemble, mutants, reference
+from autograder.assignments.lab07_01 import reference
+from autograder.core import registry
 from grasplab import object_size
 from grasplab.plots import (
     LIFT_THRESHOLD,
@@ -24,6 +25,7 @@ from grasplab.plots import (
 from grasplab.render import GraspRenderer
 
 matplotlib.use("Agg")
+LAB = registry.get("lab07_01")
 COMMANDED = 30.0  # N, the grip force of the reference pick
 
 
@@ -182,10 +184,10 @@ def test_plots_are_off_when_rendering_is(monkeypatch):
 
 def test_notebook_plot_cells_are_guarded_and_left_out_of_graded_runs():
     """Does every instructor cell that uses grasplab.plots check plots_enabled(), and is it skipped when graded?"""
-    nb = nbformat.read(mutants.SOURCE, as_version=4)
+    nb = nbformat.read(LAB.source, as_version=4)
     code = [c for c in nb.cells if c.cell_type == "code"]
     plotting = {c.metadata["nbgrader"]["grade_id"]: c.source for c in code if "grasplab.plots" in c.source}
     assert {"pick_forceplot", "pick_heightplot", "pick_animation", "side_compare"} == set(plotting)
     for grade_id, source in plotting.items():
         assert "if plots_enabled()" in source or "and plots_enabled()" in source, grade_id
-        assert grade_id in assemble.SKIPPED
+        assert grade_id in LAB.skipped

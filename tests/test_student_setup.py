@@ -11,10 +11,12 @@ import textwrap
 import nbformat
 import pytest
 
-from autograder import mutants
-from autograder.mutants import NOTEBOOK, RELEASE
+from autograder.core import registry
 
 pytestmark = pytest.mark.slow
+
+LAB = registry.get("lab07_01")
+NOTEBOOK, RELEASE = LAB.notebook, LAB.release
 
 
 def test_release_alone_runs_the_solved_notebook(tmp_path):
@@ -22,7 +24,7 @@ def test_release_alone_runs_the_solved_notebook(tmp_path):
     render its frames, and leave the instructor package out of reach?"""
     student = tmp_path / "student"
     shutil.copytree(RELEASE.parent, student)
-    nbformat.write(mutants.make_submission(None), student / NOTEBOOK)
+    nbformat.write(LAB.submission(None), student / NOTEBOOK)
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py = str(venv / "bin" / "python")

@@ -12,9 +12,11 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from autograder import mutants
+from autograder.core import registry
 from grasplab.validate import CellFailure, Validation, failures_of
 
+LAB = registry.get("lab07_01")
+NARROW = next(m for m in LAB.mutants if m.name == "narrow_width")
 SELF_CHECKS = ("pose_selfcheck", "control_selfcheck", "pick_selfcheck", "metrics_selfcheck", "side_selfcheck")
 
 
@@ -35,8 +37,8 @@ def _code_cells(path: Path) -> int:
 
 
 def _copy_release(tmp_path: Path) -> Path:
-    path = tmp_path / mutants.NOTEBOOK
-    shutil.copy(mutants.RELEASE, path)
+    path = tmp_path / LAB.notebook
+    shutil.copy(LAB.release, path)
     return path
 
 
@@ -64,12 +66,12 @@ def test_solved_copy_passes_and_a_mutant_shows_its_assertion(tmp_path):
     """Does the solved copy exit 0, and a copy whose opening is 1 cm too narrow exit 1 with the self-check's own
     message?"""
     solved = tmp_path / "solved.ipynb"
-    nbformat.write(mutants.make_submission(None), solved)
+    nbformat.write(LAB.submission(None), solved)
     ours = _run("grasplab", "validate", solved.name, cwd=tmp_path)
     assert ours.returncode == 0, ours.stdout + ours.stderr
     assert ours.stdout.strip() == f"solved.ipynb: all {_code_cells(solved)} code cells ran; every self-check passed."
     narrow = tmp_path / "narrow.ipynb"
-    nbformat.write(mutants.make_submission(next(m for m in mutants.MUTANTS if m.name == "narrow_width")), narrow)
+    nbformat.write(LAB.submission(NARROW), narrow)
     ours = _run("grasplab", "validate", narrow.name, cwd=tmp_path)
     assert ours.returncode == 1
     expected = "  pose_selfcheck: AssertionError: width is 0.0300 m; it should be the box's x-extent plus 1 cm"
@@ -127,7 +129,7 @@ def _requires(package: str) -> set[str]:
 def test_student_requirements_bring_what_validate_runs_with():
     """Do the student's requirements (JupyterLab, ipykernel) bring nbclient and nbformat, which validate needs, so
     that grasplab itself need not depend on them?"""
-    wanted = (mutants.RELEASE.parent / "requirements.txt").read_text(encoding="utf-8").split()
+    wanted = (LAB.release.parent / "requirements.txt").read_text(encoding="utf-8").split()
     assert "ipykernel" in wanted and "jupyterlab>=4" in wanted
     assert "jupyter-server" in _requires("jupyterlab") and "nbconvert" in _requires("jupyter-server")
     assert {"nbclient", "nbformat"} <= _requires("nbconvert")
