@@ -1,8 +1,9 @@
 """The course in a real browser: a student runs the lab in JupyterLab, an instructor grades in formgrader.
 
 Headless Debian Chromium drives JupyterLab 4 on localhost. Screenshots go to the session's
-``browser-artifacts`` folder; the student notebook's and one feedback page's are also written to
-``docs/`` for the README. Run alone with ``python -m pytest -m browser``.
+``browser-artifacts`` folder; with ``GRASPLAB_UPDATE_DOCS=1`` the student notebook's and one feedback
+page's also replace the README's in ``docs/`` (a test run never changes a tracked file otherwise).
+Run alone with ``python -m pytest -m browser``.
 """
 
 from __future__ import annotations
@@ -51,6 +52,12 @@ RUN_TIMEOUT = 900.0  # s for a whole notebook: OSMesa renders on a shared 2-core
 
 
 @pytest.fixture(scope="module", autouse=True)
+
+def _update_docs(shot, name: str) -> None:
+    """Replace the README's screenshot ``docs/<name>`` with ``shot``, when GRASPLAB_UPDATE_DOCS=1 asks for it."""
+    if os.environ.get("GRASPLAB_UPDATE_DOCS") == "1":
+        shutil.copyfile(shot, REPO / "docs" / name)
+
 def _chromium_installed() -> None:
     """Fail (never skip) every browser test at once when Chromium is missing."""
     try:
@@ -127,7 +134,7 @@ def test_solved_notebook_runs_in_jupyterlab_with_frames_and_passing_self_checks(
     hide_left_sidebar(driver)
     scroll_to(driver, ids.index("pick_filmstrip"), outputs=True)
     shot = save_png(driver.get_screenshot_as_png(), artifacts / "student-notebook.png")
-    shutil.copyfile(shot, REPO / "docs" / "student-notebook.png")
+    _update_docs(shot, "student-notebook.png")
 
 
 def _first_unrun(state, after: int) -> int | None:
@@ -311,4 +318,4 @@ def test_feedback_page_renders_in_chromium(graded_class, tmp_path, artifacts):
         shot = save_png(driver.get_screenshot_as_png(), artifacts / "feedback.png")
     assert "feedback for bob_top_grasp_only" in body and "Autograded: 20 / 90" in body, body[:500]
     assert images, "the feedback should show the student's own frames"
-    shutil.copyfile(shot, REPO / "docs" / "feedback.png")
+    _update_docs(shot, "feedback.png")
