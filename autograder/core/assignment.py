@@ -64,6 +64,7 @@ class GradedCell:
         run: cells with the same run share one recording (default: the grade id alone).
         options: keyword arguments of the recorder (JSON types).
         stage: names of late files (``Assignment.late_files``) staged just before this cell runs.
+        extra: more names of the student's notebook that the cell hands its recorder (each None if undefined).
     """
 
     grade_id: str
@@ -74,6 +75,25 @@ class GradedCell:
     run: str | None = None
     options: Mapping = field(default_factory=dict)
     stage: tuple[str, ...] = ()
+    extra: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class LateFile:
+    """A file staged into the sandbox only when the first cell that needs it starts.
+
+    Attributes:
+        make: ``make(cases) -> bytes``, computed by the trusted side.
+        unless_passed: grade ids; when all of them have passed by then, the file is not staged at all
+            (e.g. the course's controller is not handed to a student whose own controller passed).
+        note_staged: what the student's feedback says when the file was staged ('' for nothing).
+        note_withheld: what it says when it was not.
+    """
+
+    make: Callable[[dict], bytes]
+    unless_passed: tuple[str, ...] = ()
+    note_staged: str = ""
+    note_withheld: str = ""
 
 
 def cases_only(cases: dict) -> dict[str, bytes]:
@@ -95,8 +115,7 @@ class Assignment:
         make_cases: ``make_cases(student) -> cases``, plain JSON drawn from the course secret.
         kernel_inputs: ``kernel_inputs(cases) -> {file name: bytes}``, what the kernel is handed;
             it must hold ``cases.json``. Whatever only graders may compute is computed here.
-        late_files: file name -> a function giving its bytes, staged before the first cell whose
-            ``stage`` names it.
+        late_files: file name -> :class:`LateFile`, staged before the first cell whose ``stage`` names it.
         skipped: instructor cells left out of graded runs (they only draw or self-check).
         frame_cells: cells whose images show the student's grasp, for feedback.
         force_cells: cells whose images show the grip force, for feedback.
@@ -115,7 +134,7 @@ class Assignment:
     package: str
     make_cases: Callable[[str], dict]
     kernel_inputs: Callable[[dict], dict[str, bytes]] = cases_only
-    late_files: Mapping[str, Callable[[], bytes]] = field(default_factory=dict)
+    late_files: Mapping[str, LateFile] = field(default_factory=dict)
     skipped: tuple[str, ...] = ()
     frame_cells: tuple[str, ...] = ()
     force_cells: tuple[str, ...] = ()

@@ -1,7 +1,8 @@
 """What a replayed pick did: lifted, held through the grader's hold, between both pads, off the table.
 
-Every assignment whose graded cells run a pick (``pick(controller, pre_grasp, grasp)`` followed
-by the grader's 1 s hold, see :func:`autograder.core.recording.record_picks`) judges it here.
+Every assignment whose graded cells run a pick (``pick(controller, pre_grasp, grasp)``, see
+:func:`autograder.core.recording.record_picks`) judges it here. The 1 s hold after it is the
+judge's own: it simulates it from the replayed state, holding the commands the pick left.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from autograder.core.verdict import Fail, value_of
 from grasplab.scene import scene_ids
 
 LIFT_MIN = 0.05  # m above the object's start height
+HOLD_S = 1.0  # s the judge simulates after a pick returns, with the commands the pick left
 
 
 @dataclass(frozen=True)
@@ -69,25 +71,26 @@ def pick_outcomes(picks: list, evidence, name: str = "execute_pick") -> list[Pic
 
 
 def replayed_picks(picks: list, evidence, name: str = "execute_pick") -> list[PickOutcome]:
-    """What each traced pick of ``evidence`` (one per pick case, then a hold) did, replayed; ``name`` is the
-    student's pick function, for messages."""
+    """What each traced pick of ``evidence`` (one per pick case) did, replayed and then held by the judge for
+    ``HOLD_S``; ``name`` is the student's pick function, for messages."""
     traces = evidence.get("traces") if isinstance(evidence, dict) else None
     if not isinstance(traces, list) or len(traces) != len(picks):
         raise Fail("the pick evidence is missing or unreadable")
     outcomes = []
     for case, trace in zip(picks, traces, strict=True):
-        rep = replay(case, trace)
-        if len(rep.snapshots) != 2:
-            raise Fail("the pick was not run to the end of its hold")
+        model = scene(case)[0]
+        hold_steps = int(round(HOLD_S / model.opt.timestep))
+        rep = replay(case, trace, {0: hold_steps})
+        if len(rep.snapshots) != 1:
+            raise Fail(f"{name} was not run once: the evidence is inconsistent")
         returned = value_of(rep.calls[0], name)
         ids = scene_ids(rep.model)
         start_z = float(scene(case)[1].xpos[ids.object_body, 2])
-        n_pick = int(trace["checkpoints"][0]["steps"])
-        hold = rep.object_z[n_pick:]
+        hold = rep.object_z[rep.student_steps:]
         outcomes.append(PickOutcome(
             returned=returned, start_z=start_z, end_z=float(rep.snapshots[0].xpos[ids.object_body, 2]),
             min_hold_z=float(hold.min()) if len(hold) else -np.inf,
-            both_pads=bool(np.all(pad_normal_forces(rep.model, rep.snapshots[1]) > 0.1)),
+            both_pads=bool(np.all(pad_normal_forces(rep.model, rep.waited[0]) > 0.1)),
             finger_table_steps=rep.finger_table_steps, n_steps=len(rep.object_z), grip_peak=rep.grip_peak))
     return outcomes
 

@@ -30,7 +30,6 @@ import numpy as np
 from grasplab.variants import SceneVariant, build_variant
 
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
-HOLD_S = 1.0  # s the harness keeps simulating after a pick returns
 
 
 def variant_from(case: dict) -> SceneVariant:
@@ -84,21 +83,38 @@ def call(fn, *args, **kwargs) -> dict:
         return {"ok": False, "error": f"{type(exc).__name__}: {exc}"[:500]}
 
 
+_REAL = {"set": mujoco.set_mjcb_control, "get": mujoco.get_mjcb_control, "step2": mujoco.mj_step2}
+_ACTIVE: list[Recorder] = []  # the recorders now logging, innermost last
+
+
 class Recorder:
     """Logs the commands of every simulation step of one ``(model, data)``, whoever steps it.
 
-    MuJoCo calls the control callback once per step (and once per ``mj_forward``); the last
-    commands seen at each simulation time are the ones that step used.
+    A step's commands are read where the step uses them: in the control callback, which MuJoCo
+    calls inside ``mj_step`` (once per step, ``nstep`` included) and ``mj_forward``, and right
+    before ``mj_step2``, whose step ``mj_step1`` began (see :func:`install_step_hooks`); the last
+    commands seen at each simulation time are the ones that step used. A control callback the
+    student sets, before or during the recording, keeps running: it is chained before the log.
+
+    The grader's own phases (:meth:`wait`) are not logged: the judge simulates them itself from
+    the replayed state, with the commands the student's code left in ``ctrl``.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         self.model, self.data = model, data
         self.trace = {"initial": get_state(model, data), "ctrl": [], "checkpoints": []}
         self._times: list[float] = []
-        self._previous = None
+        self._chained = None
+        self._waited = 0  # steps of the grader's own phases so far
+        self._paused = False
 
-    def _callback(self, model, data) -> None:
-        if data._address != self.data._address:
+    def _student_steps(self) -> int:
+        elapsed = int(round((self.data.time - self.trace["initial"][0]) / self.model.opt.timestep))
+        return elapsed - self._waited
+
+    def note(self, data: mujoco.MjData) -> None:
+        """Log the commands that the step starting now will use (called at every step boundary)."""
+        if self._paused or data._address != self.data._address:
             return
         if self._times and self._times[-1] == data.time:
             self.trace["ctrl"][-1] = data.ctrl.tolist()
@@ -106,26 +122,73 @@ class Recorder:
             self._times.append(float(data.time))
             self.trace["ctrl"].append(data.ctrl.tolist())
 
+    def _callback(self, model, data) -> None:
+        if self._paused:
+            return  # the grader's phase: the commands stay as the student left them
+        if self._chained is not None:
+            self._chained(model, data)
+        self.note(data)
+
+    def _drop_pending(self) -> None:
+        # A logged step whose time is still current has not happened (an mj_forward, or a step1 alone).
+        del self.trace["ctrl"][self._student_steps():]
+        del self._times[self._student_steps():]
+
     def checkpoint(self, record: dict | None = None, **extra) -> None:
-        """Note the state now, after a student call described by ``record``."""
-        steps = int(round((self.data.time - self.trace["initial"][0]) / self.model.opt.timestep))
-        self.trace["checkpoints"].append({"steps": steps, "state": get_state(self.model, self.data),
+        """Note the state now (with the commands left in ``ctrl``), after a student call described by ``record``."""
+        self.trace["checkpoints"].append({"steps": self._student_steps(), "state": get_state(self.model, self.data),
                                           "call": record, **extra})
 
-    def step(self, n: int) -> None:
-        """Simulate ``n`` steps with the commands as they are (the harness's own waiting)."""
-        mujoco.mj_step(self.model, self.data, nstep=n)
+    def wait(self, n: int) -> None:
+        """The grader's phase: simulate ``n`` steps with the commands as the student left them, unlogged."""
+        self._drop_pending()
+        self._paused = True
+        try:
+            mujoco.mj_step(self.model, self.data, nstep=n)
+        finally:
+            self._paused = False
+            self._waited += n
 
     def __enter__(self) -> Recorder:
-        self._previous = mujoco.get_mjcb_control()
-        mujoco.set_mjcb_control(self._callback)
+        install_step_hooks()
+        self._chained = _REAL["get"]()
+        _ACTIVE.append(self)
+        _REAL["set"](self._callback)
         return self
 
     def __exit__(self, *exc) -> None:
-        mujoco.set_mjcb_control(self._previous)
-        # A step whose time is still current has not happened: drop its pending entry.
-        steps = int(round((self.data.time - self.trace["initial"][0]) / self.model.opt.timestep))
-        del self.trace["ctrl"][steps:]
+        _ACTIVE.remove(self)
+        _REAL["set"](self._chained)
+        self._drop_pending()
+
+
+def _set_mjcb_control(callback) -> None:
+    """``mujoco.set_mjcb_control`` while recording: the student's callback is chained, the log stays."""
+    if _ACTIVE:
+        _ACTIVE[-1]._chained = callback
+    else:
+        _REAL["set"](callback)
+
+
+def _get_mjcb_control():
+    return _ACTIVE[-1]._chained if _ACTIVE else _REAL["get"]()
+
+
+def _mj_step2(m, d) -> None:
+    for recorder in _ACTIVE:
+        recorder.note(d)
+    _REAL["step2"](m, d)
+
+
+def install_step_hooks() -> None:
+    """Make ``mujoco.mj_step2`` a step boundary and chain students' control callbacks (idempotent).
+
+    Staged into the sandbox as ``sitecustomize``, so it runs before any student code imports mujoco's
+    functions by name.
+    """
+    mujoco.set_mjcb_control = _set_mjcb_control
+    mujoco.get_mjcb_control = _get_mjcb_control
+    mujoco.mj_step2 = _mj_step2
 
 
 def scene(case: dict) -> tuple[mujoco.MjModel, mujoco.MjData]:
@@ -173,6 +236,14 @@ class Inputs:
             raise FileNotFoundError(name)
         return (self._folder / name).read_bytes()
 
+    def has(self, name: str) -> bool:
+        """Whether the grader staged the file ``name``."""
+        try:
+            self.read(name)
+        except FileNotFoundError:
+            return False
+        return True
+
     def arrays(self, name: str) -> dict[str, np.ndarray]:
         """The arrays of the staged ``.npz`` file ``name``."""
         with np.load(io.BytesIO(self.read(name)), allow_pickle=False) as archive:
@@ -186,9 +257,9 @@ class Inputs:
 
 
 def record_picks(pick, controller_cls, cases: list) -> dict:
-    """Traces of ``pick(controller, pre, grasp)`` on each case with a fresh ``controller_cls``, then a 1 s hold.
+    """Traces of ``pick(controller, pre, grasp)`` on each case with a fresh ``controller_cls``.
 
-    The hold is the grader's phase: the judge re-simulates it itself from the replayed state.
+    The 1 s hold that follows is the grader's phase: the judge simulates it from the replayed state.
     """
     traces = []
     for case in cases:
@@ -196,7 +267,5 @@ def record_picks(pick, controller_cls, cases: list) -> dict:
         with Recorder(model, data) as rec:
             controller = quietly(controller_cls, model, data)
             rec.checkpoint(call(pick, controller, np.array(case["pre"]), np.array(case["grasp"])))
-            rec.step(int(round(HOLD_S / model.opt.timestep)))
-            rec.checkpoint(None)
         traces.append(rec.trace)
     return {"traces": traces}

@@ -8,7 +8,8 @@ to detect divergence: a state or model changed by hand does not replay, and fail
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -23,16 +24,19 @@ QVEL_DIVERGENCE = 1e-4
 
 @dataclass
 class Replay:
-    """A trace re-simulated in a fresh model and data.
+    """A trace re-simulated in a fresh model and data, the grader's own phases simulated by the judge.
 
     Attributes:
         model: the case's model, built afresh.
-        snapshots: one MjData per checkpoint (after mj_forward), in order.
+        snapshots: one MjData per checkpoint (after mj_forward), in order: the state right after that
+            student call, before any grader phase that follows it.
         calls: the call record of each checkpoint.
         extras: the other fields of each checkpoint.
-        object_z: (n_steps,) object height after each step, m.
+        object_z: (n_steps,) object height after each step (student and grader steps alike), m.
         finger_table_steps: steps in which a finger pad touched the table.
         grip_peak: N, the largest force either finger's actuator made in any step.
+        waited: one MjData per grader phase, at its end, keyed by the checkpoint it follows.
+        student_steps: steps the student's code ran.
     """
 
     model: mujoco.MjModel
@@ -42,17 +46,60 @@ class Replay:
     object_z: np.ndarray
     finger_table_steps: int
     grip_peak: float = 0.0
+    waited: dict = field(default_factory=dict)
+    student_steps: int = 0
 
 
-def _physical(model, state) -> tuple[np.ndarray, np.ndarray, float]:
+class _Stepper:
+    """Steps a replay and measures every step: object height, finger pads on the table, finger forces."""
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        self.model, self.data = model, data
+        ids = scene_ids(model)
+        self.pads, self.table, self.object_body = ids.finger_pad_geoms, ids.table_geom, ids.object_body
+        self.fingers = [i for i in range(model.nu) if "finger" in model.actuator(i).name.lower()]
+        self.object_z: list[float] = []
+        self.grip: list[np.ndarray] = []
+        self.touching = 0
+
+    def step(self) -> None:
+        data = self.data
+        mujoco.mj_step(self.model, data)
+        self.object_z.append(float(data.xpos[self.object_body, 2]))
+        self.grip.append(data.actuator_force[self.fingers].copy())
+        if data.ncon:
+            geoms = data.contact.geom
+            table = geoms == self.table
+            if table.any():
+                pad = (geoms == self.pads[0]) | (geoms == self.pads[1])
+                self.touching += bool(((pad[:, 0] & table[:, 1]) | (pad[:, 1] & table[:, 0])).any())
+
+
+def _physical(model, state) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
     data = mujoco.MjData(model)
     set_state(model, data, state)
     applied = float(np.abs(data.xfrc_applied).max(initial=0) + np.abs(data.qfrc_applied).max(initial=0))
-    return data.qpos.copy(), data.qvel.copy(), applied
+    return data.qpos.copy(), data.qvel.copy(), applied, data.ctrl.copy()
 
 
-def replay(case: dict, trace) -> Replay:
-    """Re-simulate ``trace`` of ``case``; Fail if it is inconsistent or diverges from the kernel's."""
+def _snapshot(model, data) -> mujoco.MjData:
+    snap = copy.copy(data)
+    mujoco.mj_forward(model, snap)
+    return snap
+
+
+def replay(case: dict, trace, waits: Mapping[int, int] | None = None) -> Replay:
+    """Re-simulate ``trace`` of ``case``; Fail if it is inconsistent or diverges from the kernel's.
+
+    Args:
+        case: the case, whose scene (and start state) the judge builds itself.
+        trace: the kernel's trace: the commands of each student step, and a checkpoint after each call.
+        waits: checkpoint index -> steps of the grader's own phase after it. The judge simulates them
+            with the commands the student's code left in ``ctrl`` at that checkpoint; whatever the
+            kernel logged or did during them is not used. A phase after a checkpoint that the trace
+            lacks is not simulated; the judge checks that every call it expects was run.
+    """
+    waits = dict(waits or {})
     if not isinstance(trace, dict) or not {"initial", "ctrl", "checkpoints"} <= set(trace):
         raise Fail("the recorded evidence is unreadable, so this test cannot be replayed")
     model, data = scene(case)
@@ -63,29 +110,23 @@ def replay(case: dict, trace) -> Replay:
         raise Fail("the recorded evidence is malformed, so this test cannot be replayed") from exc
     if initial.shape != (len(get_state(model, data)),) or not np.array_equal(initial, get_state(model, data)):
         raise Fail("the recorded start state is not the test's start state: the evidence is inconsistent")
-    ids = scene_ids(model)
-    pad_a, pad_b = ids.finger_pad_geoms
-    table_geom, object_body = ids.table_geom, ids.object_body
-    snapshots, calls, extras, object_z, touching, grip = [], [], [], [], 0, []
-    fingers = [i for i in range(model.nu) if "finger" in model.actuator(i).name.lower()]
+    if not np.all(np.isfinite(ctrl)):
+        raise Fail("the recorded commands are not all finite numbers: the evidence is inconsistent")
+    stepper = _Stepper(model, data)
+    snapshots, calls, extras, waited = [], [], [], {}
+    checkpoints = trace["checkpoints"]
+    if not isinstance(checkpoints, list) or any(not isinstance(cp, dict) for cp in checkpoints):
+        raise Fail("the recorded checkpoints are unreadable: the evidence is inconsistent")
     step = 0
-    for cp in trace["checkpoints"]:
+    for index, cp in enumerate(checkpoints):
         target = int(cp["steps"])
         if target < step or target > len(ctrl):
             raise Fail("the recorded steps are missing or out of order: the evidence is inconsistent")
         while step < target:
             data.ctrl[:] = ctrl[step]
-            mujoco.mj_step(model, data)
+            stepper.step()
             step += 1
-            object_z.append(data.xpos[object_body, 2])
-            grip.append(data.actuator_force[fingers])
-            if data.ncon:
-                geoms = data.contact.geom
-                table = geoms == table_geom
-                if table.any():
-                    pad = (geoms == pad_a) | (geoms == pad_b)
-                    touching += bool(((pad[:, 0] & table[:, 1]) | (pad[:, 1] & table[:, 0])).any())
-        qpos, qvel, applied = _physical(model, cp["state"])
+        qpos, qvel, applied, left = _physical(model, cp["state"])
         gap_q, gap_v = np.abs(qpos - data.qpos).max(), np.abs(qvel - data.qvel).max()
         if gap_q > QPOS_DIVERGENCE or gap_v > QVEL_DIVERGENCE or applied > 0:
             raise Fail(
@@ -94,13 +135,21 @@ def replay(case: dict, trace) -> Replay:
                 "the state or the model was changed directly (qpos, qvel, xfrc_applied, qfrc_applied, "
                 "mocap, gravity, masses or friction). Only actuator commands may move the robot and the box."
             )
-        snap = copy.copy(data)
-        mujoco.mj_forward(model, snap)
-        snapshots.append(snap)
+        snapshots.append(_snapshot(model, data))
         calls.append(cp.get("call"))
         extras.append({k: v for k, v in cp.items() if k not in {"steps", "state", "call"}})
-    grip_peak = float(np.abs(np.array(grip)).max()) if grip else 0.0
-    return Replay(model, snapshots, calls, extras, np.array(object_z, dtype=float), touching, grip_peak)
+        if waits.get(index):
+            if not np.all(np.isfinite(left)):
+                raise Fail("the commands left in ctrl are not finite numbers")
+            data.ctrl[:] = left
+            for _ in range(waits[index]):
+                stepper.step()
+            waited[index] = _snapshot(model, data)
+    if step != len(ctrl):
+        raise Fail("commands were logged after the last call: the evidence is inconsistent")
+    grip_peak = float(np.abs(np.array(stepper.grip)).max()) if stepper.grip else 0.0
+    return Replay(model, snapshots, calls, extras, np.array(stepper.object_z, dtype=float), stepper.touching,
+                  grip_peak, waited, step)
 
 
 def pad_normal_forces(model, data) -> np.ndarray:

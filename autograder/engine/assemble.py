@@ -45,9 +45,10 @@ def _by_grade_id(nb) -> dict[str, list]:
     return cells
 
 
-def harness_line(grade_id: str, function: str) -> str:
-    """The code a graded cell runs in the sandbox."""
-    return f'__import__("{KERNEL_MODULE}", fromlist=["record"]).record("{grade_id}", {function})'
+def harness_line(grade_id: str, function: str, extra: tuple[str, ...] = ()) -> str:
+    """The code a graded cell runs in the sandbox (``extra`` names are passed as they are, None if undefined)."""
+    more = "".join(f", globals().get({name!r})" for name in extra)
+    return f'__import__("{KERNEL_MODULE}", fromlist=["record"]).record("{grade_id}", {function}{more})'
 
 
 def global_reads(source: str) -> set[str] | None:
@@ -99,7 +100,7 @@ def assemble(assignment: Assignment, submission: nbformat.NotebookNode, *, skip_
             if gid not in declared:
                 raise KeyError(f"{assignment.id}: the notebook's graded cell {gid!r} is not declared; add it to "
                                f"the cells of autograder/assignments/{assignment.id}/__init__.py")
-            new.source = f"# graded: {gid}\n{harness_line(gid, declared[gid].function)}"
+            new.source = f"# graded: {gid}\n{harness_line(gid, declared[gid].function, declared[gid].extra)}"
             graded.append(gid)
         new.outputs = [] if new.cell_type == "code" else new.get("outputs")
         if new.cell_type != "code":

@@ -49,7 +49,7 @@ def check(assignment_id: str, grade_id: str, fn) -> None:
     key = (assignment_id, student, course_secret())  # the cases depend on all three
     if key not in _INPUTS:
         files = assignment.kernel_inputs(cases)
-        files.update({name: make() for name, make in assignment.late_files.items()})
+        files.update({name: late.make(cases) for name, late in assignment.late_files.items()})
         _INPUTS[key] = Inputs(json.loads(files["cases.json"]), files=files)
     done = _RECORDED.setdefault((*key, fn), {})
     evidence = kernel.run_recorder(assignment.plan(), grade_id, fn, _INPUTS[key], done)

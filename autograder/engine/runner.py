@@ -31,6 +31,7 @@ from nbclient.util import ensure_async, run_sync
 
 import autograder
 from autograder.core.assignment import Assignment
+from autograder.core.verdict import Verdict, judge
 from autograder.engine.sandbox import Cgroup, Limits, kernel_argv, write_kernelspec
 
 MAX_EVIDENCE_BYTES = 64 * 2**20
@@ -47,12 +48,16 @@ class RunResult:
         message: what went wrong, for the student ('' when nothing did).
         evidence: grade_id -> the sealed evidence of that cell (missing when it recorded none).
         notebook: the executed notebook, outputs included.
+        judged: grade_id -> Verdict of the cells judged during the run (to decide what to stage).
+        notes: what the student's feedback says about the run (e.g. which controller a pick was given).
     """
 
     status: str
     message: str
     evidence: dict = field(default_factory=dict)
     notebook: nbformat.NotebookNode | None = None
+    judged: dict = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
 
 KERNEL_SIDE = ("core/recording.py", "core/kernel.py")  # of the autograder package: all the kernel may import
@@ -137,7 +142,9 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
     """Execute ``nb`` of ``assignment`` in a fresh sandboxed kernel with ``cases`` as its hidden inputs."""
     graded_set = set(graded)
     stages = {c.grade_id: c.stage for c in assignment.cells}
-    staged: set[str] = set()
+    decided: dict[str, bool] = {}  # late file -> staged or withheld
+    judged: dict[str, Verdict] = {}
+    notes: list[str] = []
     with tempfile.TemporaryDirectory(prefix="grasplab-run-") as tmp:
         tmp_path = Path(tmp)
         work, box, evidence_dir, runtime = (tmp_path / n for n in ("work", "harness", "evidence", "runtime"))
@@ -163,9 +170,21 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         def on_cell_start(cell, cell_index, **_):
             state["cell"] = _gid(cell) or f"number {cell_index}"
             for name in stages.get(_gid(cell), ()):
-                if name not in staged:
-                    (box / name).write_bytes(assignment.late_files[name]())
-                    staged.add(name)
+                if name not in decided:
+                    late = assignment.late_files[name]
+                    decided[name] = not (late.unless_passed and all(passed(g) for g in late.unless_passed))
+                    if decided[name]:
+                        (box / name).write_bytes(late.make(cases))
+                    note = late.note_staged if decided[name] else late.note_withheld
+                    if note:
+                        notes.append(note)
+
+        def passed(gid: str) -> bool:
+            if gid not in sealed:
+                return False
+            if gid not in judged:
+                judged[gid] = judge(gid, cases, sealed[gid], assignment.judges)
+            return judged[gid].passed
 
         def on_cell_executed(cell, cell_index, execute_reply=None, **_):
             gid = _gid(cell)
@@ -235,5 +254,5 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         for index in sorted(client.cut_cells):  # said once per cell, after the cell's kept outputs
             client.nb.cells[index].setdefault("outputs", []).append(
                 nbformat.v4.new_output("stream", name="stdout", text=notice))
-        return RunResult(status, message, sealed, client.nb)
+        return RunResult(status, message, sealed, client.nb, judged, tuple(notes))
 

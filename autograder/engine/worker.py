@@ -38,12 +38,12 @@ def grade_notebook(assignment: Assignment, student: str, submission: nbformat.No
     built = assemble.assemble(assignment, submission)
     cases = assignment.make_cases(student)
     run = runner.run_notebook(assignment, built.notebook, cases, built.graded, limits=limits, sandboxed=sandboxed)
+    missing = "this cell recorded no evidence" + (f" ({run.message})" if run.message else "")
     with picks.session():
-        verdicts = {gid: judge(gid, cases, run.evidence[gid], assignment.judges) if gid in run.evidence
-                    else Verdict(gid, False, "this cell recorded no evidence" + (f" ({run.message})" if run.message
-                                                                                 else ""))
-                    for gid in built.graded}
-    return summarize(assignment, student, run.status, run.message, verdicts, built.notes), run.notebook
+        verdicts = {gid: run.judged.get(gid) or judge(gid, cases, run.evidence[gid], assignment.judges)
+                    if gid in run.evidence else Verdict(gid, False, missing) for gid in built.graded}
+    notes = (*built.notes, *run.notes)
+    return summarize(assignment, student, run.status, run.message, verdicts, notes), run.notebook
 
 
 def grade_one(assignment_id: str, student: str, notebook_json: str | None, invalid: str, limits: Limits,

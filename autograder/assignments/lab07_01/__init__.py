@@ -12,13 +12,13 @@ from pathlib import Path
 from autograder.assignments.lab07_01 import judges, mutants
 from autograder.assignments.lab07_01.cases import make_cases
 from autograder.assignments.lab07_01.recorders import CONTROLLER_FILE
-from autograder.core.assignment import Assignment, Criterion, GradedCell
+from autograder.core.assignment import Assignment, Criterion, GradedCell, LateFile
 
 HERE = Path(__file__).resolve().parent
 
 
-def controller_source() -> bytes:
-    """The course's GripperController alone, with its imports: what a pick test hands the student's pick."""
+def controller_source(cases: dict | None = None) -> bytes:
+    """The course's GripperController alone, with its imports: what a pick test may hand the student's pick."""
     module = (HERE / "reference.py").read_text(encoding="utf-8")
     node = next(n for n in ast.parse(module).body if isinstance(n, ast.ClassDef) and n.name == "GripperController")
     header = "import mujoco\nimport numpy as np\n\nfrom grasplab.kinematics import arm_targets, quat_angle\n\n\n"
@@ -29,7 +29,13 @@ def _cell(grade_id: str, question: str, function: str, recorder: str, run: str |
     return GradedCell(grade_id, question, function, recorder, getattr(judges, grade_id), run, **kw)
 
 
-_PICK = {"stage": (CONTROLLER_FILE,)}
+_PICK = {"stage": (CONTROLLER_FILE,), "extra": ("GripperController",)}
+CONTROL_CELLS = ("control_reach", "control_width", "control_force")
+COURSE_CONTROLLER = LateFile(
+    controller_source, unless_passed=CONTROL_CELLS,
+    note_staged="Your pick was graded with the course's GripperController, because not every Gripper Control "
+                "check passed; nothing that run printed is kept.",
+    note_withheld="Your pick was graded with your own GripperController, since every Gripper Control check passed.")
 
 ASSIGNMENT = Assignment(
     id="lab07_01",
@@ -62,7 +68,7 @@ ASSIGNMENT = Assignment(
     ),
     package=__name__,
     make_cases=make_cases,
-    late_files={CONTROLLER_FILE: controller_source},
+    late_files={CONTROLLER_FILE: COURSE_CONTROLLER},
     skipped=("scene_render", "pose_render", "control_selfcheck", "pick_selfcheck", "pick_forceplot", "pick_heightplot",
              "pick_animation", "metrics_selfcheck", "side_selfcheck", "side_filmstrip", "side_compare"),
     frame_cells=("pose_render", "pick_filmstrip", "side_filmstrip"),

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from autograder.assignments.lab07_01 import reference
+from autograder.assignments.lab07_01.recorders import CONTROL_SETTLE_STEPS, FORCE_SETTLE_STEPS
 from autograder.core.picks import LIFT_MIN, pick_outcomes, require_lift
 from autograder.core.recording import scene
 from autograder.core.replay import Replay, jaw_width, pad_normal_forces, replay
@@ -117,18 +118,18 @@ def control_reach(cases, evidence) -> dict:
 
 def control_width(cases, evidence) -> dict:
     case = cases["control_width"]
-    rep = replay(case, (evidence or {}).get("trace"))
+    commands = case["commands"]
+    rep = replay(case, (evidence or {}).get("trace"), {2 * k: CONTROL_SETTLE_STEPS for k in range(len(commands))})
     _first_error(rep, "GripperController(model, data)")
-    if len(rep.snapshots) != len(case["commands"]):
+    if len(rep.snapshots) != 2 * len(commands):
         raise Fail("the jaw commands were not all run")
-    for (method, width), snap, record, extra in zip(case["commands"], rep.snapshots, rep.calls, rep.extras,
-                                                    strict=True):
-        value_of(record, method)
-        measured = jaw_width(rep.model, snap)
+    for k, (method, width) in enumerate(commands):
+        value_of(rep.calls[2 * k], method)
+        measured = jaw_width(rep.model, rep.waited[2 * k])
         if abs(measured - width) > WIDTH_TOL:
             raise Fail(f"after {method}({width:.4f}) and 0.5 s the jaw is {measured:.4f} m open "
                        f"(allowed ±{WIDTH_TOL * 1000:.0f} mm)")
-        reported = number(value_of(extra.get("reported"), "get_width()"), "get_width()")
+        reported = number(value_of(rep.calls[2 * k + 1], "get_width()"), "get_width()")
         if abs(reported - measured) > 1e-3:
             raise Fail(f"get_width() says {reported:.4f} m but the jaw is {measured:.4f} m open "
                        "(allowed ±1 mm); read the two finger joints")
@@ -141,12 +142,12 @@ def control_force(cases, evidence) -> dict:
         raise Fail("the grip-force evidence is missing or unreadable")
     measured_all = []
     for case, trace in zip(cases["control_force"], traces, strict=True):
-        rep = replay(case, trace)
-        if not rep.snapshots:
-            raise Fail("close_gripper was not run")
-        value_of(rep.calls[-1], "GripperController(model, data) or close_gripper")
+        rep = replay(case, trace, {0: FORCE_SETTLE_STEPS})
+        if len(rep.snapshots) != 1:
+            raise Fail("close_gripper was not run once")
+        value_of(rep.calls[0], "GripperController(model, data) or close_gripper")
         force = case["force"]
-        measured = pad_normal_forces(rep.model, rep.snapshots[-1])
+        measured = pad_normal_forces(rep.model, rep.waited[0])
         measured_all.append(measured.tolist())
         if np.max(np.abs(measured - force)) / force > FORCE_REL_TOL:
             raise Fail(f"close_gripper(force={force:.1f}) gives pad normal forces {np.round(measured, 2).tolist()} N "

@@ -12,8 +12,8 @@ import numpy as np
 
 from autograder.core.recording import Inputs, Recorder, call, quietly, record_picks, scene
 
-CONTROL_SETTLE_STEPS = 250  # steps after each jaw command, for commands that only set targets
-FORCE_SETTLE_STEPS = 300
+CONTROL_SETTLE_STEPS = 250  # grader's steps after each jaw command, before get_width() is asked
+FORCE_SETTLE_STEPS = 300  # grader's steps after close_gripper, before the pad forces are measured (judge only)
 CONTROLLER_FILE = "pick_controller.py"  # the course's controller, staged before the first pick cell
 
 
@@ -45,37 +45,39 @@ def record_control_reach(controller_cls, inputs: Inputs) -> dict:
 
 
 def record_control_width(controller_cls, inputs: Inputs) -> dict:
-    """A trace of the jaw commands, with what get_width() reported after each."""
+    """A trace of the jaw commands, each followed by the grader's settle and what get_width() then reported."""
     case = inputs.cases["control_width"]
     model, data = scene(case)
     with Recorder(model, data) as rec:
         controller = _make_controller(controller_cls, model, data, rec)
         if controller is not None:
             for method, width in case["commands"]:
-                record = call(getattr(controller, method), width)
-                rec.step(CONTROL_SETTLE_STEPS)
-                rec.checkpoint(record, reported=call(controller.get_width))
+                rec.checkpoint(call(getattr(controller, method), width))
+                rec.wait(CONTROL_SETTLE_STEPS)
+                rec.checkpoint(call(controller.get_width))
     return {"trace": rec.trace}
 
 
 def record_control_force(controller_cls, inputs: Inputs) -> dict:
-    """Traces of close_gripper(force) around hidden boxes."""
+    """Traces of close_gripper(force) around hidden boxes (the judge simulates the settle that follows)."""
     traces = []
     for case in inputs.cases["control_force"]:
         model, data = scene(case)
         with Recorder(model, data) as rec:
             controller = _make_controller(controller_cls, model, data, rec)
             if controller is not None:
-                record = call(controller.close_gripper, force=case["force"])
-                rec.step(FORCE_SETTLE_STEPS)
-                rec.checkpoint(record)
+                rec.checkpoint(call(controller.close_gripper, force=case["force"]))
         traces.append(rec.trace)
     return {"traces": traces}
 
 
-def record_pick(execute_pick, inputs: Inputs) -> dict:
-    """Traces of execute_pick with the course's controller on the hidden picks, each with a 1 s hold."""
-    controller_cls = inputs.definition(CONTROLLER_FILE, "GripperController")
+def record_pick(execute_pick, inputs: Inputs, controller_cls=None) -> dict:
+    """Traces of execute_pick on the hidden picks, with the student's own ``controller_cls`` unless the grader
+    staged the course's controller (it does so only when the student's Gripper Control checks did not all pass)."""
+    if inputs.has(CONTROLLER_FILE):
+        controller_cls = inputs.definition(CONTROLLER_FILE, "GripperController")
+    if controller_cls is None:
+        return {"traces": [], "error": "GripperController is not defined"}
     return record_picks(execute_pick, controller_cls, inputs.cases["pick"])
 
 

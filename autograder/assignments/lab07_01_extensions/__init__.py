@@ -17,20 +17,28 @@ from autograder.assignments.lab07_01.cases import variant_dict
 from autograder.assignments.lab07_01_extensions import judges, mutants
 from autograder.assignments.lab07_01_extensions.cases import grasp_dict, make_cases
 from autograder.assignments.lab07_01_extensions.oracles import perception, synthesis
-from autograder.assignments.lab07_01_extensions.recorders import CONTROLLER_FILE, PERCEPTION_FILE
-from autograder.core.assignment import Assignment, Criterion, GradedCell
+from autograder.assignments.lab07_01_extensions.recorders import CONTROLLER_FILE, PERCEPTION_FILE, RANKING_FILE
+from autograder.core.assignment import Assignment, Criterion, GradedCell, LateFile
 from autograder.core.recording import get_state, variant_from
 
 
+def ranking_candidates(cases: dict) -> bytes:
+    """The reference's candidate grasps of each synthesis object, for ``rank_grasps`` to order (as JSON).
+
+    Staged only when the ranking cell starts, after the candidates cell is sealed: a student's
+    ``generate_candidates`` must never find the reference's candidates to hand back.
+    """
+    return json.dumps([[grasp_dict(g) for g in synthesis.candidates_of(variant_from({"variant": obj}))]
+                       for obj in cases["synthesis"]]).encode()
+
+
 def kernel_inputs(cases: dict) -> dict[str, bytes]:
-    """The cases, the reference's candidates of each synthesis object, and each perception scene's images.
+    """The cases and each perception scene's images (:func:`ranking_candidates` comes later).
 
     The perception scenes are rendered here, outside the kernel, whose ground truth they would reveal;
     the kernel gets the images and the state of a decoy scene (same camera, another box).
     """
     handed = dict(cases)
-    handed["ranking_candidates"] = [[grasp_dict(g) for g in synthesis.candidates_of(variant_from({"variant": obj}))]
-                                    for obj in cases["synthesis"]]
     arrays, decoys = {}, []
     for k, obj in enumerate(cases["perception"]):
         variant = variant_from({"variant": obj})
@@ -63,7 +71,7 @@ ASSIGNMENT = Assignment(
               "record_synthesis_candidates"),
         _cell("synthesis_feasible", "is_feasible agrees with the oracle", "is_feasible", "record_synthesis_feasible"),
         _cell("synthesis_ranking", "the top-ranked grasp lifts 5 of 6 objects", "rank_grasps",
-              "record_synthesis_ranking"),
+              "record_synthesis_ranking", stage=(RANKING_FILE,)),
         _cell("perception_position", "centre within 5 mm", "estimate_object_pose", "record_perception", "perception"),
         _cell("perception_yaw", "yaw within 5 degrees", "estimate_object_pose", "record_perception", "perception"),
         _cell("perception_size", "half-sizes within 3 mm", "estimate_object_pose", "record_perception", "perception"),
@@ -84,7 +92,7 @@ ASSIGNMENT = Assignment(
     package=__name__,
     make_cases=make_cases,
     kernel_inputs=kernel_inputs,
-    late_files={CONTROLLER_FILE: controller_source},
+    late_files={CONTROLLER_FILE: LateFile(controller_source), RANKING_FILE: LateFile(ranking_candidates)},
     skipped=("tools_selfcheck", "synthesis_selfcheck", "synthesis_render", "perception_view", "perception_selfcheck",
              "closure_selfcheck", "reactive_selfcheck", "sweep_study"),
     frame_cells=("synthesis_render",),

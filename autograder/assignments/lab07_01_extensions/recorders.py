@@ -10,6 +10,8 @@ actuator commands, which the judge replays.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from autograder.core.recording import Inputs, call, record_picks, scene, variant_from
@@ -18,6 +20,7 @@ from grasplab.variants import build_variant
 
 CONTROLLER_FILE = "pick_controller.py"  # the course's controller, staged before the first reactive pick cell
 PERCEPTION_FILE = "perception.npz"  # depth_<k> and segmentation_<k> of each perception scene
+RANKING_FILE = "ranking.json"  # the reference's candidates, staged before the ranking cell
 CAMERA = "top"
 
 
@@ -47,7 +50,7 @@ def record_synthesis_feasible(is_feasible, inputs: Inputs) -> dict:
 def record_synthesis_ranking(rank_grasps, inputs: Inputs) -> dict:
     """rank_grasps's ordering of the reference candidates (staged as data) of each hidden object."""
     outputs = []
-    for obj, candidates in zip(inputs.cases["synthesis"], inputs.cases["ranking_candidates"], strict=True):
+    for obj, candidates in zip(inputs.cases["synthesis"], json.loads(inputs.read(RANKING_FILE)), strict=True):
         v = variant_from({"variant": obj})
         outputs.append(call(rank_grasps, build_variant(v), [_grasp(g) for g in candidates], v.position,
                             np.array(v.half_size), v.yaw, v.shape))
