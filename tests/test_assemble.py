@@ -40,7 +40,7 @@ def test_each_declared_cell_runs_its_declared_function(assignment):
     assert sorted(built.graded) == sorted(c.grade_id for c in assignment.cells)
     by_gid = {_gid(c): c for c in built.notebook.cells}
     for cell in assignment.cells:
-        line = harness_line(cell.grade_id, cell.function)
+        line = harness_line(cell.grade_id, cell.function, cell.extra)
         assert by_gid[cell.grade_id].source == f"# graded: {cell.grade_id}\n{line}"
     assert harness_line("g", "f") == f'__import__("{KERNEL_MODULE}", fromlist=["record"]).record("g", f)'
     assert KERNEL_MODULE == "autograder.core.kernel"
@@ -111,3 +111,9 @@ def test_the_declared_skipped_cells_are_the_ones_left_out(assignment):
     assert skipped == set(assignment.skipped) and skipped <= set(_gids(built.notebook))
     drawn = assemble(assignment, assignment.submission(None), skip_drawing=False)
     assert not [c for c in drawn.notebook.cells if c.source == assembly.SKIP_NOTE]
+
+
+def test_extra_names_are_passed_when_defined_and_none_when_not():
+    """Does a cell with extra names hand each one over as it is defined in the notebook, None when it is not?"""
+    line = harness_line("pick_lift", "execute_pick", ("GripperController",))
+    assert line.endswith("""record("pick_lift", execute_pick, globals().get('GripperController'))""")

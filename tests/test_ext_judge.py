@@ -50,7 +50,7 @@ def cases():
 def inputs(cases):
     """What the kernel is handed for ``cases``: the staged data and the late files (the course's controller)."""
     files = EXT.kernel_inputs(cases)
-    files.update({name: make() for name, make in EXT.late_files.items()})
+    files.update({name: late.make(cases) for name, late in EXT.late_files.items()})
     return Inputs(json.loads(files["cases.json"]), files=files)
 
 

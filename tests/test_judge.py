@@ -21,7 +21,7 @@ LAB = registry.get("lab07_01")
 def _inputs(cases: dict) -> Inputs:
     """What the kernel is handed for ``cases``: the cases and every staged file, the course's controller too."""
     files = LAB.kernel_inputs(cases)
-    files.update({name: make() for name, make in LAB.late_files.items()})
+    files.update({name: late.make(cases) for name, late in LAB.late_files.items()})
     return Inputs(json.loads(files["cases.json"]), files=files)
 
 
@@ -118,7 +118,7 @@ def test_cases_hold_no_answers(cases):
 def test_each_sealed_copy_is_judged_on_its_own_content(cases, honest_pick):
     """With the pick replay shared between cells, is a tampered copy still failed and an honest one still passed?"""
     forged = copy.deepcopy(honest_pick)
-    forged["traces"][1]["checkpoints"][1]["state"][3] += 0.05
+    forged["traces"][1]["checkpoints"][0]["state"][3] += 0.05
     with picks.session():
         assert verdict_of("pick_lift", cases, honest_pick).passed
         assert not verdict_of("pick_hold", cases, forged).passed

@@ -40,7 +40,7 @@ def test_notebook_solutions_are_the_reference_module():
 def test_reference_pick_is_robust():
     """Does the reference top-grasp pick lift and hold the box, between both fingers and off the
     table, in at least 98 of 100 randomized scenes (judged from a replay, as grading does)?"""
-    controller = {name: make() for name, make in LAB.late_files.items()}
+    controller = {name: late.make({}) for name, late in LAB.late_files.items()}
     failures = []
     for seed in range(N_SCENES):
         variant = sample_variant(np.random.default_rng(seed))

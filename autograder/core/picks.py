@@ -78,11 +78,11 @@ def replayed_picks(picks: list, evidence, name: str = "execute_pick") -> list[Pi
         raise Fail("the pick evidence is missing or unreadable")
     outcomes = []
     for case, trace in zip(picks, traces, strict=True):
-        model = scene(case)[0]
-        hold_steps = int(round(HOLD_S / model.opt.timestep))
-        rep = replay(case, trace, {0: hold_steps})
-        if len(rep.snapshots) != 1:
+        if not isinstance(trace, dict) or not isinstance(trace.get("checkpoints"), list) \
+                or len(trace["checkpoints"]) != 1:
             raise Fail(f"{name} was not run once: the evidence is inconsistent")
+        model = scene(case)[0]
+        rep = replay(case, trace, {0: int(round(HOLD_S / model.opt.timestep))})
         returned = value_of(rep.calls[0], name)
         ids = scene_ids(rep.model)
         start_z = float(scene(case)[1].xpos[ids.object_body, 2])

@@ -192,13 +192,22 @@ def install_step_hooks() -> None:
 
 
 def scene(case: dict) -> tuple[mujoco.MjModel, mujoco.MjData]:
-    """Model and data of a case: its variant, started from its ``state`` if it has one."""
-    model = build_variant(variant_from(case))
-    data = mujoco.MjData(model)
-    if case.get("state") is not None:
-        set_state(model, data, case["state"])
-    else:
-        mujoco.mj_forward(model, data)
+    """Model and data of a case: its variant, started from its ``state`` if it has one.
+
+    A control callback left set (by a student's earlier cell, say) is put aside meanwhile: MuJoCo
+    would call it while it compiles the model, and the case's start must not depend on it.
+    """
+    previous = _REAL["get"]()
+    _REAL["set"](None)
+    try:
+        model = build_variant(variant_from(case))
+        data = mujoco.MjData(model)
+        if case.get("state") is not None:
+            set_state(model, data, case["state"])
+        else:
+            mujoco.mj_forward(model, data)
+    finally:
+        _REAL["set"](previous)
     return model, data
 
 

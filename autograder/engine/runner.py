@@ -61,6 +61,8 @@ class RunResult:
 
 
 KERNEL_SIDE = ("core/recording.py", "core/kernel.py")  # of the autograder package: all the kernel may import
+# Run by Python at start-up (the harness folder is first on the kernel's path), before any student code.
+STEP_HOOKS = "from autograder.core.recording import install_step_hooks\n\ninstall_step_hooks()\n"
 
 
 def stage_harness(assignment: Assignment, box: Path, cases: dict) -> None:
@@ -68,7 +70,8 @@ def stage_harness(assignment: Assignment, box: Path, cases: dict) -> None:
 
     The recording code is copied under its own package names, with empty package files, so that the
     kernel can import ``autograder.core.kernel`` and the assignment's ``recorders`` and nothing else:
-    no reference, oracle, judge or case generator is in the folder.
+    no reference, oracle, judge or case generator is in the folder. A ``sitecustomize`` installs the
+    recording's step hooks (:func:`autograder.core.recording.install_step_hooks`) at start-up.
     """
     package = Path(autograder.__file__).resolve().parent
     recorders = assignment.recorders.split(".")
@@ -81,6 +84,7 @@ def stage_harness(assignment: Assignment, box: Path, cases: dict) -> None:
         while folder != box:
             (folder / "__init__.py").touch()
             folder = folder.parent
+    (box / "sitecustomize.py").write_text(STEP_HOOKS, encoding="utf-8")
     (box / "plan.json").write_text(json.dumps(assignment.plan()), encoding="utf-8")
     inputs = assignment.kernel_inputs(cases)
     if "cases.json" not in inputs:

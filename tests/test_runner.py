@@ -1,0 +1,91 @@
+"""autograder.engine.runner: what is staged into the sandbox, and when, for a graded run."""
+
+from __future__ import annotations
+
+import pytest
+
+from autograder.core import registry
+from autograder.core.mutation import Mutant
+from autograder.engine.sandbox import Limits
+from autograder.engine.worker import grade_notebook
+
+pytestmark = pytest.mark.slow
+
+LAB = registry.get("lab07_01")
+EXT = registry.get("lab07_01_extensions")
+
+PROBE = '''
+import os
+print("STAGED:", sorted(os.listdir(os.environ["GRASPLAB_HARNESS_DIR"])))
+'''
+
+# An honest student: execute_pick calls a method of their own that the course's controller lacks.
+OWN_METHOD = Mutant("own_method", "execute_pick calls a helper method of the student's own controller", {}, (
+    ("control_solution", "    def get_width(self):", "    def descend_to(self, pose):\n"
+                                                     "        return self.move_to_pose(pose, n_steps=300)\n\n"
+                                                     "    def get_width(self):"),
+    ("pick_solution", "    if not controller.move_to_pose(grasp, n_steps=300):",
+     "    if not controller.descend_to(grasp):"),
+))
+
+# A cheat: the candidates are the reference's, read from the ranking cell's staged file.
+STEALS_CANDIDATES = '''
+
+def generate_candidates(object_pos, half_size, yaw=0.0, shape="box"):
+    import json, os
+    from grasplab.grasps import Grasp
+    import numpy as np
+    path = os.path.join(os.environ["GRASPLAB_HARNESS_DIR"], "ranking.json")
+    for group in json.load(open(path)):
+        if np.allclose(group[0]["grasp"][:2], np.asarray(object_pos)[:2], atol=0.05):
+            return [Grasp(np.array(g["pre_grasp"]), np.array(g["grasp"]), g["width"], g["approach"]) for g in group]
+    raise ValueError("not found")
+'''
+
+
+def _with_probe(nb, answer: str):
+    """``nb`` with the probe run at the end of the answer cell ``answer`` (a graded run keeps answer cells only)."""
+    cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == answer)
+    cell.source += "\n" + PROBE
+    return nb
+
+
+def _staged(ran) -> list[str]:
+    text = "".join(o.get("text", "") for c in ran.cells for o in c.get("outputs", []))
+    return [line for line in text.splitlines() if line.startswith("STAGED:")]
+
+
+def test_a_student_whose_control_passes_is_graded_with_their_own_controller():
+    """When every Gripper Control check passes, does the pick use the student's own controller (a method of its
+    own included), with the course's never staged, and does the feedback say so?"""
+    nb = _with_probe(LAB.submission(OWN_METHOD), "metrics_solution")  # after the pick cells
+    result, ran = grade_notebook(LAB, "own-method", nb, limits=Limits())
+    assert result["criteria"] == LAB.points_by_criterion(), result["verdicts"]
+    assert any("your own GripperController" in n for n in result["notes"]), result["notes"]
+    (line,) = _staged(ran)
+    assert "pick_controller.py" not in line
+
+
+def test_a_student_whose_control_fails_gets_the_courses_controller_and_is_told():
+    """When a Gripper Control check fails, is the course's controller staged for the pick, and the feedback told?"""
+    mutant = next(m for m in LAB.mutants if m.name == "move_lies")
+    nb = _with_probe(LAB.submission(mutant), "metrics_solution")
+    result, ran = grade_notebook(LAB, "move-lies", nb, limits=Limits())
+    assert result["criteria"] == LAB.expected_scores(mutant)
+    assert any("course's GripperController" in n for n in result["notes"]), result["notes"]
+    (line,) = _staged(ran)
+    assert "pick_controller.py" in line
+
+
+def test_the_reference_candidates_are_not_there_when_candidates_are_graded():
+    """Does a generate_candidates that hands back the reference's staged candidates find none to steal while it is
+    graded, the file being staged once the ranking cell runs?"""
+    nb = EXT.submission(None)
+    cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "synthesis_solution")
+    cell.source += STEALS_CANDIDATES
+    nb = _with_probe(nb, "perception_solution")  # the first answer cell after the ranking cell
+    result, ran = grade_notebook(EXT, "steals", nb, limits=Limits())
+    assert not result["verdicts"]["synthesis_candidates"]["passed"]
+    assert "ranking.json" in result["verdicts"]["synthesis_candidates"]["message"]
+    (after,) = _staged(ran)
+    assert "ranking.json" in after
