@@ -11,6 +11,7 @@ Sections (the JSON keys):
   environment keeps its stock ``Execute`` preprocessor): ``speedup``. The course's
   ``nbgrader autograde`` itself grades through the sandboxed pipeline one submission at a time;
   the batch grader against it is ``speedup_vs_sandboxed_nbgrader``;
+- ``grading_extensions``: the same three on 10 submissions of the extensions (their mutants);
 - ``sweep``: reference top-grasp picks over randomized scenes, on every core;
 - ``notebook``: executing the instructor notebook top to bottom, and its first cell's imports.
 
@@ -42,7 +43,7 @@ import numpy as np  # noqa: E402
 
 from autograder.engine.inkernel import FLAG as IN_KERNEL  # noqa: E402  (GRASPLAB_IN_KERNEL_CHECKS)
 
-SECTIONS = ("pick", "render", "grading", "sweep", "notebook")
+SECTIONS = ("pick", "render", "grading", "grading_extensions", "sweep", "notebook")
 
 
 def spread(samples: list[float]) -> dict[str, float]:
@@ -184,15 +185,15 @@ def bench_render(repeat: int, frames: int) -> dict:
 # -- grading ---------------------------------------------------------------------------------
 
 
-def _lab():
+def _assignment(assignment_id: str):
     from autograder.core import registry
 
-    return registry.get("lab07_01")
+    return registry.get(assignment_id)
 
 
-def _class(directory: Path, size: int) -> list[str]:
-    lab = _lab()
-    chosen = [*lab.demo_class, *lab.mutants[:5]][:size]
+def _class(directory: Path, size: int, assignment_id: str) -> list[str]:
+    lab = _assignment(assignment_id)
+    chosen = [*lab.demo_class, *lab.mutants][:size]
     for student in chosen:
         lab.write_submission(student, directory / f"{student.name}.ipynb")
     return [s.name for s in chosen]
@@ -204,7 +205,8 @@ def _checked_in_kernel(nb) -> bool:
                for c in nb.cells for o in c.get("outputs", []))
 
 
-def _nbgrader_autograde(submissions: Path, work: Path, *, in_kernel: bool) -> tuple[float, dict, bool]:
+def _nbgrader_autograde(submissions: Path, work: Path, assignment_id: str, *,
+                        in_kernel: bool) -> tuple[float, dict, bool]:
     """Seconds of one sequential ``nbgrader autograde`` of the class, its scores, and whether the hidden
     checks of every autograded notebook ran in the student's kernel.
 
@@ -216,7 +218,7 @@ def _nbgrader_autograde(submissions: Path, work: Path, *, in_kernel: bool) -> tu
 
     from autograder.engine import course
 
-    lab = _lab()
+    lab = _assignment(assignment_id)
     root = course.prepare(work / "course", lab)
     for nb in sorted(submissions.glob("*.ipynb")):
         course.submit(root, nb.stem, nb, lab)
@@ -228,12 +230,12 @@ def _nbgrader_autograde(submissions: Path, work: Path, *, in_kernel: bool) -> tu
     return elapsed, scores, bool(graded) and all(_checked_in_kernel(nb) for nb in graded)
 
 
-def _ours(submissions: Path, work: Path) -> tuple[float, dict]:
+def _ours(submissions: Path, work: Path, assignment_id: str) -> tuple[float, dict]:
     import csv
 
     from autograder.engine import gradebook
 
-    lab = _lab()
+    lab = _assignment(assignment_id)
     gradebook.ensure_assignment(work / "course", lab)  # the same generate_assignment the nbgrader runs did untimed
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "autograder", "grade", lab.id, "--submissions", str(submissions),
@@ -246,20 +248,22 @@ def _ours(submissions: Path, work: Path) -> tuple[float, dict]:
     return elapsed, {r["student_id"]: {c: float(r[c]) for c in lab.points_by_criterion()} for r in rows}
 
 
-def bench_grading(repeat: int, size: int) -> dict:
-    """Seconds per submission: plain (in-kernel) nbgrader, the sandboxed nbgrader autograde, and ours, on one class."""
+def bench_grading(repeat: int, size: int, assignment_id: str = "lab07_01") -> dict:
+    """Seconds per submission of one class of ``assignment_id``: plain (in-kernel) nbgrader, the sandboxed nbgrader
+    autograde, and ours."""
     plain, sandboxed, ours, identical = [], [], [], True
     plain_in_kernel, sandboxed_in_kernel = True, False
     with tempfile.TemporaryDirectory(prefix="grasplab-bench-") as tmp:
         submissions = Path(tmp) / "class"
-        names = _class(submissions, size)
+        names = _class(submissions, size, assignment_id)
         for i in range(repeat):
-            t_plain, s_plain, k_plain = _nbgrader_autograde(submissions, Path(tmp) / f"plain{i}", in_kernel=True)
-            t_boxed, s_boxed, k_boxed = _nbgrader_autograde(submissions, Path(tmp) / f"sandboxed{i}",
+            t_plain, s_plain, k_plain = _nbgrader_autograde(submissions, Path(tmp) / f"plain{i}", assignment_id,
+                                                            in_kernel=True)
+            t_boxed, s_boxed, k_boxed = _nbgrader_autograde(submissions, Path(tmp) / f"sandboxed{i}", assignment_id,
                                                             in_kernel=False)
             plain_in_kernel &= k_plain
             sandboxed_in_kernel |= k_boxed
-            t_ours, s_ours = _ours(submissions, Path(tmp) / f"ours{i}")
+            t_ours, s_ours = _ours(submissions, Path(tmp) / f"ours{i}", assignment_id)
             plain.append(t_plain / len(names))
             sandboxed.append(t_boxed / len(names))
             ours.append(t_ours / len(names))
@@ -332,7 +336,7 @@ def bench_notebook(repeat: int) -> dict:
     import nbformat
     from nbclient import NotebookClient
 
-    source = _lab().source
+    source = _assignment("lab07_01").source
     runs, imports = [], []
     for _ in range(repeat):
         nb = nbformat.read(source, as_version=4)
@@ -386,7 +390,8 @@ def main(argv: list[str] | None = None) -> int:
     runners = {
         "pick": lambda: bench_pick(repeat),
         "render": lambda: bench_render(repeat, 5 if args.quick else 30),
-        "grading": lambda: bench_grading(repeat, 2 if args.quick else 10),
+        "grading": lambda: bench_grading(repeat, 2 if args.quick else 10, "lab07_01"),
+        "grading_extensions": lambda: bench_grading(repeat, 2 if args.quick else 10, "lab07_01_extensions"),
         "sweep": lambda: bench_sweep(repeat, 8 if args.quick else 1000),
         "notebook": lambda: bench_notebook(repeat),
     }

@@ -21,6 +21,8 @@ KEYS = {
     "render": {"osmesa_ms_per_frame_640x480", "egl_ms_per_frame_640x480"},
     "grading": {"plain_nbgrader_s_per_submission", "sandboxed_nbgrader_s_per_submission", "ours_s_per_submission",
                 "speedup", "speedup_vs_sandboxed_nbgrader", "identical_scores"},
+    "grading_extensions": {"plain_nbgrader_s_per_submission", "sandboxed_nbgrader_s_per_submission",
+                           "ours_s_per_submission", "speedup", "speedup_vs_sandboxed_nbgrader", "identical_scores"},
     "sweep": {"trials", "trials_per_s"},
     "notebook": {"reference_exec_s", "import_s"},
 }
@@ -52,17 +54,19 @@ def test_values_are_sane(report):
     render = data["render"]
     assert render["osmesa_ms_per_frame_640x480"] > 0
     assert render["egl_ms_per_frame_640x480"] is None or render["egl_ms_per_frame_640x480"] > 0
-    grading = data["grading"]
-    assert grading["identical_scores"] is True and grading["submissions"] == 2
-    assert grading["plain_nbgrader_in_kernel"] is True, "the baseline must be nbgrader's own in-kernel execution"
-    assert grading["sandboxed_nbgrader_in_kernel"] is False, "nbgrader autograde should grade in the sandbox"
-    assert grading["speedup"] == pytest.approx(
-        grading["plain_nbgrader_s_per_submission"] / grading["ours_s_per_submission"], rel=1e-9)
-    assert grading["speedup_vs_sandboxed_nbgrader"] == pytest.approx(
-        grading["sandboxed_nbgrader_s_per_submission"] / grading["ours_s_per_submission"], rel=1e-9)
+    for section in ("grading", "grading_extensions"):
+        grading = data[section]
+        assert grading["identical_scores"] is True and grading["submissions"] == 2, section
+        assert grading["plain_nbgrader_in_kernel"] is True, "the baseline must be nbgrader's own in-kernel execution"
+        assert grading["sandboxed_nbgrader_in_kernel"] is False, "nbgrader autograde should grade in the sandbox"
+        assert grading["speedup"] == pytest.approx(
+            grading["plain_nbgrader_s_per_submission"] / grading["ours_s_per_submission"], rel=1e-9)
+        assert grading["speedup_vs_sandboxed_nbgrader"] == pytest.approx(
+            grading["sandboxed_nbgrader_s_per_submission"] / grading["ours_s_per_submission"], rel=1e-9)
     sweep = data["sweep"]
     assert sweep["trials"] == 8 and sweep["trials_per_s"] > 0 and sweep["success_rate"] >= 0.75
     notebook = data["notebook"]
     assert notebook["reference_exec_s"] > notebook["import_s"] > 0 and notebook["frames"] >= 4
     assert "grading.speedup " in table and "grading.speedup_vs_sandboxed_nbgrader " in table
+    assert "grading_extensions.speedup " in table
     assert "written to" in table
