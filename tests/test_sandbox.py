@@ -210,7 +210,7 @@ def test_huge_output_is_cut_off():
 @pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
 def test_the_harness_holds_only_the_recording_code_plan_and_inputs(tmp_path, assignment):
     """For every assignment, does the folder the kernel reads hold only the kernel-side modules, that assignment's
-    recorders, its plan and its kernel inputs, with every staged package file empty?"""
+    recorders, the step hooks' start-up file, its plan and its kernel inputs, with every staged package file empty?"""
     cases = assignment.make_cases("sam")
     runner.stage_harness(assignment, tmp_path, cases)
     recorders = assignment.recorders.replace(".", "/") + ".py"
@@ -219,7 +219,8 @@ def test_the_harness_holds_only_the_recording_code_plan_and_inputs(tmp_path, ass
     code = {f"autograder/{name}" for name in runner.KERNEL_SIDE} | {recorders}
     inputs = assignment.kernel_inputs(cases)
     files = {str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file()}
-    assert files == packages | code | {"plan.json"} | set(inputs) and "cases.json" in inputs
+    assert files == packages | code | {"plan.json", "sitecustomize.py"} | set(inputs) and "cases.json" in inputs
+    assert (tmp_path / "sitecustomize.py").read_text() == runner.STEP_HOOKS
     assert all((tmp_path / name).read_bytes() == b"" for name in packages)
     assert all((tmp_path / name).read_bytes() == (REPO / name).read_bytes() for name in code)
     assert json.loads((tmp_path / "plan.json").read_text()) == assignment.plan()
