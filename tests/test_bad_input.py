@@ -236,7 +236,7 @@ def test_bad_input_gets_a_clear_row(graded, case):
 def test_notes_explain_duplicates_and_deletions(graded):
     """Is the student told which duplicated answer was graded?"""
     page = (graded[3] / "out" / "feedback" / "duplicated_cells.html").read_text()
-    assert "appears 2 times; the first one was graded" in page
+    assert "appears 2 times; the last one was graded" in page
 
 
 def test_huge_output_was_cut_and_kept_within_budget(graded):

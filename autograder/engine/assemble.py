@@ -1,23 +1,55 @@
-"""The notebook that is run for a submission: the instructor's cells around the student's answers.
+"""The notebook that is run for a submission: the instructor's cells, the student's answers and the student's own cells.
 
-Only the student's solution cells (matched by nbgrader ``grade_id``) are taken from the
-submission. Every other cell, and all metadata and points, come from the instructor notebook,
-so deleted, reordered, duplicated or edited test cells, and changed points, have no effect.
-Graded cells become one line that records evidence (see :mod:`autograder.core.kernel`); no hidden
-test code ever enters the student's kernel.
+The course's cells come from the instructor notebook, always, in its order, with its metadata and
+points: markdown and task cells, locked cells, and the graded (test) cells. A graded cell becomes
+one line that records evidence (see :mod:`autograder.core.kernel`); no hidden test code ever
+enters the student's kernel. A submitted cell can never take a course cell's place: deleting,
+reordering, duplicating or editing test cells, or changing points, has no effect, and a submitted
+cell that claims a course cell (by nbgrader grade id, cell id or text) is that cell's copy and is
+not run (a note says so when it was changed).
+
+The student's code runs as it ran for them, wherever their editor put it:
+
+1. **Answers.** A submitted code cell is the answer of a solution cell when it carries that cell's
+   nbgrader ``grade_id``; failing that, its cell ``id`` (nbformat 4.5, the release's ids); failing
+   that (an editor that drops nbgrader's metadata, such as Google Colab, or a cell re-created by
+   hand), its text is the release cell's, or it defines every top-level function and class that the
+   release stub defines (it may define more; a cell that matches several stubs is the answer of the
+   first one; a cell that does not parse defines nothing, as in Python). The answer is run in the
+   solution cell's place.
+2. **Copies.** When several cells match one answer, the last one is the answer, as it is in the
+   student's own run, and every earlier copy is kept, in place, as one of the student's own cells
+   (rule 3): the notebook then runs as the student's did, and Python's last definition wins. A note
+   says how many copies there were and that the last one was graded.
+3. **The student's own cells.** Every other code cell (a helper, an import cell, the second half of
+   an answer, a cell with nbgrader metadata that names no course cell) is kept, in the submission's
+   order, right after the course cell or answer that it follows in the submission (cells before any
+   of them open the notebook; a second copy of a course cell moves nothing). Markdown and raw cells
+   of the student are left out. A student cell carries no nbgrader metadata in the assembled
+   notebook and gets an id of its own (``student-<index in the submission>``), so that nothing (the
+   runner seals evidence by a cell's grade id) can take it for a graded cell.
+4. **Missing answers.** A solution cell that no cell matches runs the release stub (graded as not
+   attempted), unless the student's code binds at top level a name the stub defines (say, a class
+   inside ``if``, or two answers merged into one cell): then it runs nothing, so that the stub never
+   overwrites the student's own definitions, and those are graded.
+
+A student's cell may stand before a graded cell and run before it in the sandbox: that is fine,
+since grading records in the sandbox and judges outside it (see :mod:`autograder.core.kernel`);
+the student's answers run in the same kernel anyway.
 
 Graded runs also leave out the instructor cells that only draw or self-check (the assignment's
-``skipped`` cells):
-they cannot change a score, and the student's own pick filmstrip still renders for the
-feedback. A skipped cell is kept, though, whenever the student's code reads a global name
-that cell assigns, so that no answer loses anything it relied on.
+``skipped`` cells): they cannot change a score, and the student's own pick filmstrip still renders
+for the feedback. A skipped cell is kept, though, whenever the student's code (answers and own
+cells) reads a global name that cell assigns, so that no answer loses anything it relied on; if any
+of the student's code does not parse, every skipped cell is kept.
 """
 
 from __future__ import annotations
 
+import ast
 import copy
 import symtable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import nbformat
 
@@ -25,6 +57,7 @@ from autograder.core.assignment import Assignment
 
 SKIP_NOTE = "# Not run when graded: this cell only draws or self-checks. Run it yourself in JupyterLab.\n"
 KERNEL_MODULE = "autograder.core.kernel"  # staged into the sandbox with the assignment's recorders
+PARSE_ERRORS = (SyntaxError, ValueError, RecursionError, MemoryError, TypeError)
 
 
 @dataclass(frozen=True)
@@ -36,26 +69,29 @@ class Assembled:
     graded: tuple[str, ...]
 
 
-def _by_grade_id(nb) -> dict[str, list]:
-    cells: dict[str, list] = {}
-    for cell in nb.cells:
-        meta = cell.get("metadata", {}).get("nbgrader", {})
-        if isinstance(meta, dict) and isinstance(meta.get("grade_id"), str):
-            cells.setdefault(meta["grade_id"], []).append(cell)
-    return cells
-
-
 def harness_line(grade_id: str, function: str, extra: tuple[str, ...] = ()) -> str:
     """The code a graded cell runs in the sandbox (``extra`` names are passed as they are, None if undefined)."""
     more = "".join(f", globals().get({name!r})" for name in extra)
     return f'__import__("{KERNEL_MODULE}", fromlist=["record"]).record("{grade_id}", {function}{more})'
 
 
+def python_source(source: str) -> str:
+    """``source`` as the kernel runs it: IPython's magics and shell escapes become plain Python calls."""
+    try:
+        from IPython.core.inputtransformer2 import TransformerManager
+    except ImportError:  # pragma: no cover - IPython comes with Jupyter
+        return "\n".join("pass" if line.lstrip().startswith(("%", "!")) else line for line in source.split("\n"))
+    try:
+        return TransformerManager().transform_cell(source)
+    except Exception:  # noqa: BLE001 - whatever IPython cannot transform is left as it is
+        return source
+
+
 def global_reads(source: str) -> set[str] | None:
     """Global names the code reads (at top level or inside its functions); None if it does not parse."""
     try:
-        table = symtable.symtable(source, "<answer>", "exec")
-    except (SyntaxError, ValueError):
+        table = symtable.symtable(python_source(source), "<answer>", "exec")
+    except PARSE_ERRORS:
         return None
     names = {s.get_name() for s in table.get_symbols() if s.is_referenced() and not s.is_assigned()
              and not s.is_imported()}
@@ -70,50 +106,262 @@ def global_reads(source: str) -> set[str] | None:
 def assigned_names(source: str) -> set[str] | None:
     """Top-level names the code assigns; None if it does not parse."""
     try:
-        table = symtable.symtable(source, "<cell>", "exec")
-    except (SyntaxError, ValueError):
+        table = symtable.symtable(python_source(source), "<cell>", "exec")
+    except PARSE_ERRORS:
         return None
     return {s.get_name() for s in table.get_symbols() if s.is_assigned() or s.is_imported()}
 
 
+def defined_names(source: str) -> frozenset[str]:
+    """The top-level functions and classes the code defines (none if it does not parse: then it defines nothing)."""
+    try:
+        tree = ast.parse(python_source(source))
+    except PARSE_ERRORS:
+        return frozenset()
+    kinds = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)
+    return frozenset(node.name for node in tree.body if isinstance(node, kinds))
+
+
+# -- matching a submission's cells to the course's ---------------------------------------------
+
+
+def _text(cell) -> str:
+    source = cell.get("source", "")
+    return "".join(map(str, source)) if isinstance(source, list) else str(source)
+
+
+def _same(text: str) -> str:
+    """Text compared for sameness: trailing spaces and blank lines at either end do not count."""
+    return "\n".join(line.rstrip() for line in text.strip().splitlines())
+
+
+def _grade_id(cell) -> str | None:
+    meta = cell.get("metadata")
+    meta = meta.get("nbgrader") if isinstance(meta, dict) else None
+    gid = meta.get("grade_id") if isinstance(meta, dict) else None
+    return gid if isinstance(gid, str) and gid else None
+
+
+def _cell_id(cell) -> str | None:
+    cid = cell.get("id")
+    return cid if isinstance(cid, str) and cid else None
+
+
+@dataclass
+class _Course:
+    """One cell of the instructor notebook, with its release twin."""
+
+    cell: nbformat.NotebookNode
+    release: nbformat.NotebookNode
+    kind: str  # 'answer' (a code solution cell), 'graded' (a code test cell) or 'course' (anything else)
+    gid: str | None
+    stub_names: frozenset[str] = frozenset()
+    copies: list[int] = field(default_factory=list)  # submission indices of the cells matched to this answer
+
+
+@dataclass
+class Match:
+    """How the cells of a submission map onto the course's cells.
+
+    Attributes:
+        course: the instructor notebook's cells, in order, each with its release twin and kind.
+        answer: course index -> index in the submission of the cell graded as that answer.
+        copies: course index -> indices of every submitted cell matched to that answer, in order.
+        own: course index (-1: before the first course cell) -> indices of the student's cells that follow it.
+        changed: (grade id, kind) of the course's code cells whose submitted copy was edited (it is not run).
+        by_signature: grade ids of answers found by the names they define (their metadata was gone).
+    """
+
+    course: list[_Course]
+    answer: dict[int, int]
+    copies: dict[int, list[int]]
+    own: dict[int, list[int]]
+    changed: list[tuple[str, str]]
+    by_signature: list[str]
+
+
+def _kind(cell) -> str:
+    meta = cell.metadata.get("nbgrader", {})
+    if cell.cell_type != "code":
+        return "course"
+    if meta.get("solution"):
+        return "answer"
+    return "graded" if meta.get("grade") else "course"
+
+
+def _twins(source, release) -> list:
+    """For each instructor cell, the release's cell of the same grade id, else of the same id, else itself."""
+    by_gid = {g: c for c in release.cells if (g := _grade_id(c))}
+    by_id = {i: c for c in release.cells if (i := _cell_id(c))}
+    same_shape = len(source.cells) == len(release.cells)
+    twins = []
+    for k, cell in enumerate(source.cells):
+        gid, cid = _grade_id(cell), _cell_id(cell)
+        twin = by_gid.get(gid) if gid else None
+        twin = twin if twin is not None else by_id.get(cid) if cid else None
+        if twin is None and same_shape and release.cells[k].cell_type == cell.cell_type:
+            twin = release.cells[k]
+        twins.append(twin if twin is not None else cell)
+    return twins
+
+
+def match(source: nbformat.NotebookNode, release: nbformat.NotebookNode,
+          submission: nbformat.NotebookNode) -> Match:
+    """Which submitted cell is which answer, which are the student's own, and where those go (see the module)."""
+    course = []
+    for cell, twin in zip(source.cells, _twins(source, release), strict=True):
+        kind = _kind(cell)
+        stub = defined_names(_text(twin)) if kind == "answer" else frozenset()
+        course.append(_Course(cell, twin, kind, _grade_id(cell), stub))
+    by_gid, by_id, by_text = {}, {}, {}
+    for k, c in enumerate(course):
+        if c.gid:
+            by_gid.setdefault(c.gid, k)
+        for cell in (c.release, c.cell):
+            if _cell_id(cell):
+                by_id.setdefault((_cell_id(cell), cell.cell_type), k)
+            if _same(_text(cell)) and (cell is c.release or c.kind != "answer"):  # never by the solution's text
+                by_text.setdefault((cell.cell_type, _same(_text(cell))), k)
+    answers = [k for k, c in enumerate(course) if c.kind == "answer" and c.stub_names]
+
+    roles: list[tuple[str, int]] = []  # ('answer' | 'course', course index) or ('own' | 'drop', -1)
+    changed, signature_of, claimed = [], {}, set()
+    for j, cell in enumerate(submission.cells):
+        ctype, text = cell.get("cell_type"), _text(cell)
+        gid, cid = _grade_id(cell), _cell_id(cell)
+        k = by_gid.get(gid) if gid else None
+        if k is None and cid:
+            k = by_id.get((cid, ctype))
+        if k is None and _same(text):
+            k = by_text.get((ctype, _same(text)))
+        if k is None and ctype == "code":
+            names = defined_names(text)
+            k = next((a for a in answers if course[a].stub_names <= names), None)
+            if k is not None:
+                signature_of[j] = course[k].gid
+        if k is not None and course[k].kind == "answer" and ctype == "code":
+            course[k].copies.append(j)
+            roles.append(("answer", k))
+        elif k is not None:
+            roles.append(("course", k) if k not in claimed else ("drop", -1))  # a second copy places nothing
+            claimed.add(k)
+            c = course[k]
+            edited = _same(text) not in {_same(_text(c.release)), _same(_text(c.cell))}
+            if c.kind != "answer" and c.cell.cell_type == "code" and ctype == "code" and edited and c.gid:
+                if (c.gid, c.kind) not in changed:
+                    changed.append((c.gid, c.kind))
+        elif ctype == "code" and text.strip():
+            roles.append(("own", -1))
+        else:
+            roles.append(("drop", -1))
+
+    answer = {k: c.copies[-1] for k, c in enumerate(course) if c.copies}
+    own: dict[int, list[int]] = {-1: []}
+    anchor = -1
+    for j, (role, k) in enumerate(roles):
+        if role == "course" or (role == "answer" and answer[k] == j):
+            anchor = k
+        elif role in ("own", "answer"):  # an earlier copy of an answer is one of the student's own cells
+            own.setdefault(anchor, []).append(j)
+    by_signature = [course[k].gid for k, j in answer.items() if j in signature_of]
+    return Match(course, answer, {k: c.copies for k, c in enumerate(course) if c.copies}, own, changed,
+                 by_signature)
+
+
+def answer_sources(release: nbformat.NotebookNode, submission: nbformat.NotebookNode) -> dict[str, str | None]:
+    """Solution grade id -> the text graded as that answer (the last matching cell), None when none matches."""
+    found = match(release, release, submission)
+    return {c.gid: _text(submission.cells[found.answer[k]]) if k in found.answer else None
+            for k, c in enumerate(found.course) if c.kind == "answer" and c.gid}
+
+
+# -- the notebook to run ------------------------------------------------------------------------
+
+
+def _own_cell(cell, index: int, taken: set[str], with_id: bool) -> nbformat.NotebookNode:
+    """A student's cell as it runs: its code only, no metadata, an id of its own."""
+    new = nbformat.v4.new_code_cell(source=_text(cell))
+    if with_id:
+        cid, n = f"student-{index}", 1
+        while cid in taken:
+            cid, n = f"student-{index}-{n}", n + 1
+        taken.add(cid)
+        new["id"] = cid
+    else:
+        new.pop("id", None)
+    return new
+
+
+def _names(names) -> str:
+    names = list(names)
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
 def assemble(assignment: Assignment, submission: nbformat.NotebookNode, *, skip_drawing: bool = True) -> Assembled:
-    """The runnable notebook of ``assignment`` for ``submission``."""
+    """The runnable notebook of ``assignment`` for ``submission`` (the rules are in the module docstring)."""
     source = nbformat.read(assignment.source, as_version=4)
-    stubs = _by_grade_id(nbformat.read(assignment.release, as_version=4))
+    release = nbformat.read(assignment.release, as_version=4)
     declared = {cell.grade_id: cell for cell in assignment.cells}
-    answers = _by_grade_id(submission)
-    notes, graded, cells = [], [], []
-    for cell in source.cells:
-        meta = cell.metadata.get("nbgrader", {})
-        gid = meta.get("grade_id")
+    found = match(source, release, submission)
+    with_id = (source.nbformat, source.nbformat_minor) >= (4, 5)
+    taken = {cid for cell in source.cells if (cid := _cell_id(cell))}
+    own = {k: [_own_cell(submission.cells[j], j, taken, with_id) for j in js] for k, js in found.own.items()}
+    theirs = [c for cells in own.values() for c in cells]
+    theirs += [submission.cells[j] for j in found.answer.values()]
+    defined = frozenset().union(*(assigned_names(_text(c)) or () for c in theirs))  # at top level, any way
+
+    notes, graded, cells, student_code = [], [], list(own[-1]), [c.source for c in own[-1]]
+    if found.by_signature:
+        several = len(found.by_signature) > 1
+        notes.append(f"your answer cell{'s' if several else ''} {_names(found.by_signature)} "
+                     f"{'were' if several else 'was'} found by the functions and classes "
+                     f"{'they define' if several else 'it defines'}, since nbgrader's cell metadata was gone")
+    for k, course in enumerate(found.course):
+        cell, gid = course.cell, course.gid
         new = copy.deepcopy(cell)
-        if meta.get("solution"):
-            theirs = [c for c in answers.get(gid, []) if c.get("cell_type") == "code"]
-            if not theirs:
-                notes.append(f"your answer cell {gid} is missing; it was graded as not attempted")
-                new.source = stubs[gid][0].source
+        if course.kind == "answer":
+            if k in found.answer:
+                new.source = _text(submission.cells[found.answer[k]])
+                if len(found.copies[k]) > 1:
+                    notes.append(f"your answer cell {gid} appears {len(found.copies[k])} times; the last one was "
+                                 f"graded, as in your own run")
+            elif course.stub_names & defined:
+                names = _names(sorted(course.stub_names & defined))
+                notes.append(f"your answer cell {gid} is missing, so the definitions of {names} in your own "
+                             f"cells were graded in its place")
+                new.source = f"# Your answer cell {gid} is missing; your own cells define {names}.\n"
             else:
-                if len(theirs) > 1:
-                    notes.append(f"your answer cell {gid} appears {len(theirs)} times; the first one was graded")
-                new.source = str(theirs[0].get("source", ""))
-        elif meta.get("grade") and cell.cell_type == "code":
+                notes.append(f"your answer cell {gid} is missing; it was graded as not attempted")
+                new.source = _text(course.release)
+            student_code.append(new.source)
+        elif course.kind == "graded":
             if gid not in declared:
                 raise KeyError(f"{assignment.id}: the notebook's graded cell {gid!r} is not declared; add it to "
                                f"the cells of autograder/assignments/{assignment.id}/__init__.py")
             new.source = f"# graded: {gid}\n{harness_line(gid, declared[gid].function, declared[gid].extra)}"
             graded.append(gid)
-        new.outputs = [] if new.cell_type == "code" else new.get("outputs")
-        if new.cell_type != "code":
+        elif cell.metadata.get("nbgrader", {}).get("solution"):
+            new.source = _text(course.release)  # an answer that is not code: never the instructor's text
+        if new.cell_type == "code":
+            new.outputs = []
+            new.execution_count = None
+        else:
             new.pop("outputs", None)
         cells.append(new)
+        cells.extend(own.get(k, ()))
+        student_code.extend(c.source for c in own.get(k, ()))
+    for gid, kind in found.changed:
+        what = "test cell" if kind == "graded" else "cell"
+        notes.append(f"your copy of the course's {what} {gid} was changed; the course's cells always run as "
+                     f"released, so your changes were not run")
     if skip_drawing:
-        reads = [global_reads(c.source) for c in cells if c.metadata.get("nbgrader", {}).get("solution")]
-        if all(r is not None for r in reads):  # an answer that does not parse keeps every cell
-            answers_read = set().union(*reads)
+        reads = [global_reads(text) for text in student_code]
+        if all(r is not None for r in reads):  # code of the student's that does not parse keeps every cell
+            student_reads = set().union(*reads)
             for cell in cells:
                 if cell.metadata.get("nbgrader", {}).get("grade_id") in assignment.skipped:
                     assigned = assigned_names(cell.source)
-                    if assigned is not None and not assigned & answers_read:
+                    if assigned is not None and not assigned & student_reads:
                         cell.source = SKIP_NOTE
     nb = copy.deepcopy(source)
     nb.cells = cells
