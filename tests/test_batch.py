@@ -125,7 +125,8 @@ def test_demo_class_scores_through_the_sandbox(graded):
         got = {c: float(rows[student.name][c]) for c in want}
         assert got == want, student.name
         assert rows[student.name]["status"] == "ok"
-        suggested = quality.suggest(nbformat.read(SUBMISSIONS / f"{student.name}.ipynb", as_version=4), TEMPLATE).points
+        handed_in = nbformat.read(SUBMISSIONS / f"{student.name}.ipynb", as_version=4)
+        suggested = quality.suggest(handed_in, TEMPLATE, earned=want).points  # with the points it earned here
         assert float(rows[student.name]["quality"]) == suggested, student.name
 
 

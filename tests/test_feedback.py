@@ -209,7 +209,8 @@ def test_top_grasp_only_feedback_shows_images_and_code_quality(demo):
     shown = re.findall(r"data:image/png;base64,([A-Za-z0-9+/=]+)", page)
     assert shown and shown == [p for pngs in feedback.figures(LAB, handed_in).values() for p in pngs]
     assert feedback.figures(LAB, handed_in)["frames"], "the top grasp's own frame (pose_render) is drawn"
-    suggestion = quality.suggest(handed_in, TEMPLATE)
+    result = json.loads((demo / "results" / "bob_top_grasp_only.json").read_text(encoding="utf-8"))
+    suggestion = quality.suggest(handed_in, TEMPLATE, earned=result["criteria"])
     assert suggestion.points <= 2, suggestion.comment
     assert f"Code Quality: {suggestion.points:g} / 10" in page and html.escape(suggestion.comment) in page
 
@@ -235,7 +236,8 @@ def test_grades_csv_holds_the_code_quality_in_the_gradebook(demo):
     rows = {r["student_id"]: r for r in csv.DictReader((demo / "grades.csv").open(encoding="utf-8"))}
     for student, row in rows.items():
         handed_in = nbformat.read(demo / "handed-in" / f"{student}.ipynb", as_version=4)
-        assert float(row["quality"]) == quality.suggest(handed_in, TEMPLATE).points, student
+        earned = {c: float(row[c]) for c in LAB.points_by_criterion()}  # what this grading gave each criterion
+        assert float(row["quality"]) == quality.suggest(handed_in, TEMPLATE, earned=earned).points, student
         auto = sum(float(row[c]) for c in LAB.points_by_criterion())
         assert float(row["total"]) == auto + float(row["quality"]), student
     assert rows["alice_perfect"]["quality"] == "10"

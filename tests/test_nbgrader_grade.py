@@ -39,7 +39,7 @@ def test_nbgrader_scores_the_verdicts_as_the_judge_decided():
     for cell in nb.cells:  # outputs that must not survive
         if cell.cell_type == "code":
             cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text="printed while graded")]
-    apply_verdicts(nb, _result(passed))
+    apply_verdicts(LAB, nb, _result(passed))
     for cell in nb.cells:
         meta = cell.metadata.get("nbgrader", {})
         if cell.cell_type == "code" and meta.get("grade"):

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import copy
+import re
 import subprocess
 import sys
+from unittest.mock import MagicMock
 
 import nbformat
 import pytest
@@ -199,6 +201,128 @@ def test_marker_is_read_back_only_from_suggestions():
     assert quality.suggested_points(None) is None
 
 
+# -- Code Quality is earned, not given -------------------------------------------------------
+
+FULL = LAB.points_by_criterion()  # every autograded criterion at full points
+STUB_VARIANTS = {
+    "pass": "pass",
+    "ellipsis": "...",
+    "return_none": "return None",
+    "bare_return": "return",
+    "bare_raise": "raise",
+    "raise_with_message": 'raise NotImplementedError("not yet")',
+    "raise_the_class": "raise NotImplementedError",
+    "docstring_alone": "",  # the docstring and the release's '# YOUR CODE HERE' comment stay, nothing else
+    "mixed": '"""TODO: write it."""\npass  # for now\n...\nreturn None\nraise NotImplementedError()',
+}
+
+
+def _release_with(body: str) -> nbformat.NotebookNode:
+    """The release with every ``raise NotImplementedError()`` replaced by ``body``, at the same indentation."""
+    nb = copy.deepcopy(TEMPLATE)
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            cell.source = re.sub(r"^( *)raise NotImplementedError\(\)$",
+                                 lambda m: "\n".join(m.group(1) + line for line in body.split("\n")) if body else "",
+                                 cell.source, flags=re.MULTILINE)
+    return nb
+
+
+@pytest.mark.parametrize("body", STUB_VARIANTS.values(), ids=STUB_VARIANTS.keys())
+@pytest.mark.parametrize("earned", [None, FULL], ids=["no_grades", "full_points"])
+def test_every_stub_variant_scores_zero(body, earned):
+    """Does the release with every stub body replaced by one stub variant (pass, ..., return None, return, a bare
+    raise, raise NotImplementedError(...), a docstring alone, or a mix of them) score 0, with every function counted
+    as unanswered, whatever points its criteria earned?"""
+    nb = _release_with(body)
+    text = "\n".join(c.source for c in nb.cells)
+    assert all(f"    {line}\n" in text for line in body.split("\n") if line), "the variant was put in"
+    suggestion = quality.suggest(nb, TEMPLATE, earned=earned)
+    assert suggestion.points == 0 and suggestion.answered == 0 and suggestion.asked == ASKED, suggestion.comment
+    assert f"Answered 0 of {ASKED} functions; still stubs or missing: " in suggestion.comment
+    assert all(f"`{name}`" in suggestion.comment for name in quality.measure(None, TEMPLATE).asked)
+
+
+@pytest.mark.parametrize("body", ["return 0", 'raise ValueError("no box here")', "x = 1\nreturn x"])
+def test_a_body_that_does_something_is_no_stub(body):
+    """Is a body that is none of the stub variants (it returns a value, raises another error, or computes) counted as
+    written, so that only the points its criterion earned can still count it out?"""
+    nb = _release_with(body)
+    assert quality.suggest(nb, TEMPLATE).answered == ASKED
+    nothing = dict.fromkeys(FULL, 0.0)
+    assert quality.suggest(nb, TEMPLATE, earned=nothing).answered == 1, "only the side grasp carries no points"
+
+
+def test_a_release_whose_stubs_return_none_suggests_zero():
+    """Is the blank release with every 'raise NotImplementedError()' replaced by 'return None' (measured earlier: 10
+    out of 10) suggested 0, with or without the points per criterion?"""
+    nb = _release_with("return None")
+    assert quality.suggest(nb, TEMPLATE).points == 0
+    assert quality.suggest(nb, TEMPLATE, earned=FULL).points == 0
+
+
+@pytest.mark.parametrize("criterion", [c.name for c in LAB.auto_criteria])
+def test_a_real_body_whose_criterion_earned_nothing_is_unanswered(criterion):
+    """When one criterion earned 0 autograded points, do exactly the functions the release asks for in that
+    criterion's answer cell count as unanswered (real bodies though they are), named in the comment?"""
+    asked_in = quality.measure(None, TEMPLATE).asked_in
+    theirs = [name for name, cell in asked_in.items() if cell.startswith(f"{criterion}_")]
+    suggestion = quality.suggest(REFERENCE, TEMPLATE, earned=dict(FULL, **{criterion: 0.0}))
+    assert theirs and suggestion.answered == ASKED - len(theirs), suggestion.comment
+    assert suggestion.points == quality.round_half(10 * (ASKED - len(theirs)) / ASKED)
+    assert "written, but their criterion earned no autograded point: " in suggestion.comment
+    assert all(f"`{name}` ({criterion})" in suggestion.comment for name in theirs), suggestion.comment
+
+
+def test_a_function_belongs_to_the_criterion_the_release_asks_it_in():
+    """Is execute_pick still a Pick Execution function when the student defines it in side_solution, whose prefix
+    carries no points, so that moving it there does not dodge the rule?"""
+    pick = _with("pick_solution", lambda s: "")
+    side = next(c for c in pick.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "side_solution")
+    side.source += "\n\n" + next(c.source for c in REFERENCE.cells
+                                 if c.metadata.get("nbgrader", {}).get("grade_id") == "pick_solution")
+    assert quality.suggest(pick, TEMPLATE, earned=FULL).answered == ASKED
+    moved = quality.suggest(pick, TEMPLATE, earned=dict(FULL, pick=0.0))
+    assert moved.answered == ASKED - 1 and "`execute_pick` (pick)" in moved.comment, moved.comment
+
+
+def test_a_function_that_carries_no_points_counts_when_it_is_no_stub():
+    """With no autograded point earned anywhere, does the side grasp (side_solution: no criterion of its own) still
+    count as answered when it is written, and not when it is a stub variant?"""
+    nothing = dict.fromkeys(FULL, 0.0)
+    suggestion = quality.suggest(REFERENCE, TEMPLATE, earned=nothing)
+    assert suggestion.answered == 1 and "`generate_side_grasp`" not in suggestion.comment, suggestion.comment
+    stubbed = _with("side_solution", lambda s: s.split("    ### BEGIN SOLUTION")[0] + "    pass\n")
+    assert quality.suggest(stubbed, TEMPLATE, earned=nothing).answered == 0
+
+
+def test_the_reference_with_full_points_suggests_what_it_did():
+    """Does the reference, every criterion at full points, still get 10 with all functions answered and the very
+    comment it gets without grades?"""
+    graded, ungraded = quality.suggest(REFERENCE, TEMPLATE, earned=FULL), quality.suggest(REFERENCE, TEMPLATE)
+    assert graded == ungraded and graded.points == 10 and graded.answered == ASKED, graded.comment
+
+
+def test_the_batch_grader_suggests_with_the_points_of_its_own_grading(tmp_path, monkeypatch):
+    """Does the batch grader hand quality.suggest the points its grading gave each criterion, so that a real
+    execute_pick whose pick checks all failed is not counted as answered?"""
+    from autograder.core.verdict import Verdict
+    from autograder.engine import batch
+    from autograder.engine.worker import summarize
+
+    offered = []
+    monkeypatch.setattr(gradebook, "Gradebook", MagicMock())
+    monkeypatch.setattr(gradebook, "record_quality", lambda root, a, student, s: offered.append(s) or
+                        gradebook.QualityGrade(s.points, s.comment, s.points, False))
+    verdicts = {gid: Verdict(gid, not gid.startswith("pick_"), "dropped the box") for gid in LAB.cell_points()}
+    result = summarize(LAB, "sam", "ok", "", verdicts)
+    assert result["criteria"]["pick"] == 0
+    stored = batch._finish(LAB, tmp_path / "out", tmp_path / "course", {"result": result, "notebook": None}, REFERENCE)
+    (suggestion,) = offered
+    assert suggestion.answered == ASKED - 1 and "`execute_pick` (pick)" in suggestion.comment, suggestion.comment
+    assert stored["quality"]["points"] == quality.round_half(10 * (ASKED - 1) / ASKED)
+
+
 # -- the gradebook ---------------------------------------------------------------------------
 
 
@@ -290,8 +414,8 @@ def test_suggest_quality_command_after_plain_autograde(course_root):
     """Does 'python -m autograder suggest-quality' score each submitted notebook, keeping hand-set scores?"""
     course.submit(course_root, "eve", SUBMISSIONS / "carol_never_converges.ipynb", LAB)
     course.submit(course_root, "fay", SUBMISSIONS / "alice_perfect.ipynb", LAB)
-    for student in ("eve", "fay"):
-        gradebook.record(course_root, LAB, student, {}, None)
+    for student in ("eve", "fay"):  # as if autograde had given every check its points: each criterion earned some
+        gradebook.record(course_root, LAB, student, LAB.cell_points(), None)
     _set_by_hand(course_root, "fay", 6.0)
     proc = subprocess.run([sys.executable, "-m", "autograder", "suggest-quality", "lab07_01",
                            "--course", str(course_root)], cwd=REPO, capture_output=True, text=True, timeout=300)
@@ -300,3 +424,15 @@ def test_suggest_quality_command_after_plain_autograde(course_root):
     assert "fay: Code Quality suggested 10 / 10 (kept the instructor's 6)" in proc.stdout, proc.stdout
     scores = course.scores(course_root, LAB)
     assert (scores["eve"].quality, scores["fay"].quality) == (9.0, 6.0)
+
+
+@pytest.mark.slow
+def test_suggest_quality_takes_each_criterions_points_from_the_gradebook(course_root):
+    """After autograde, does 'suggest-quality' read each criterion's points from the gradebook, so that a perfect
+    notebook whose pick checks earned nothing there has execute_pick counted as unanswered?"""
+    course.submit(course_root, "gus", SUBMISSIONS / "alice_perfect.ipynb", LAB)
+    gradebook.record(course_root, LAB, "gus", {g: 0.0 if g.startswith("pick_") else p
+                                              for g, p in LAB.cell_points().items()}, None)
+    standing = gradebook.suggest_quality(course_root, LAB)["gus"]
+    assert standing.suggested == quality.round_half(10 * (ASKED - 1) / ASKED) and not standing.kept
+    assert "`execute_pick` (pick)" in standing.comment, standing.comment

@@ -25,7 +25,7 @@ from pathlib import Path
 import nbformat
 
 from autograder.core.assignment import Assignment
-from autograder.engine import feedback, quality
+from autograder.engine import assemble, feedback, outputs, quality
 from autograder.engine.intake import Entry, discover
 from autograder.engine.sandbox import Limits, SandboxUnavailable, require_bwrap
 
@@ -162,19 +162,39 @@ class Progress:
             self._write("\n")
 
 
+def _stored(assignment: Assignment, result: dict, ran: bool,
+            handed_in: nbformat.NotebookNode | None) -> nbformat.NotebookNode | None:
+    """The autograded notebook to store for ``result``, or None when the submission never ran.
+
+    It is built from the notebook assembled from ``handed_in`` (the cells that ran), never from the
+    executed one, whose outputs are the graded run's: see :func:`autograder.engine.outputs.stored_notebook`.
+    """
+    if not ran or handed_in is None:
+        return None
+    try:
+        built = assemble.assemble(assignment, handed_in).notebook
+    except Exception:  # noqa: BLE001 - it ran, so this cannot fail; if it does, nothing is stored
+        return None
+    return outputs.stored_notebook(assignment, built, result["verdicts"], handed_in)
+
+
 def _finish(assignment: Assignment, out: Path, root: Path, payload: dict,
             handed_in: nbformat.NotebookNode | None) -> dict:
-    """Store one graded student: gradebook, feedback (with the frames of the notebook handed in), result."""
+    """Store one graded student: gradebook, feedback (with the frames of the notebook handed in), result.
+
+    The executed notebook in ``payload`` only says that the submission ran: nothing of it is stored.
+    Code Quality is suggested with the points this grading gave each criterion.
+    """
     from autograder.engine import gradebook  # nbgrader is slow to import; the workers never need it
 
     result = payload["result"]
-    nb = nbformat.reads(payload["notebook"], as_version=4) if payload["notebook"] else None
     points = {gid: v["points"] for gid, v in result["verdicts"].items()}
-    gradebook.record(root, assignment, result["student_id"], points, nb)
+    stored = _stored(assignment, result, bool(payload.get("notebook")), handed_in)
+    gradebook.record(root, assignment, result["student_id"], points, stored)
     if assignment.quality_cell is not None:
         template = nbformat.read(assignment.release, as_version=4)
-        standing = gradebook.record_quality(root, assignment, result["student_id"],
-                                            quality.suggest(handed_in, template))
+        suggestion = quality.suggest(handed_in, template, earned=result["criteria"])
+        standing = gradebook.record_quality(root, assignment, result["student_id"], suggestion)
         result["quality"] = {"points": standing.points, "suggested": standing.suggested,
                              "comment": standing.comment, "kept": standing.kept}
     feedback.write(assignment, result, handed_in, out / "feedback" / f"{result['student_id']}.html")

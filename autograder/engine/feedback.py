@@ -3,34 +3,33 @@
 The page is built from the verdicts, the Code Quality grade and the images in the notebook the
 student handed in (graded runs draw nothing; the grasp frames and the grip-force plot are the
 student's own, from their last run). Each failed check shows its judge's message, which says
-what was measured against what is allowed. Only real PNG images are taken. The page contains
-no test code, hidden or not.
+what was measured against what is allowed. Only real PNG images are taken, and every text on
+the page (messages, notes, the Code Quality comment) is HTML-escaped: nothing on it can run. The
+page contains no test code, hidden or not, and nothing the graded run printed.
 """
 
 from __future__ import annotations
 
 import html
-import re
 from pathlib import Path
 
 import nbformat
 
 from autograder.core.assignment import Assignment, Criterion
+from autograder.engine import outputs
 
-BASE64 = re.compile(r"[A-Za-z0-9+/]+={0,2}")
-PNG_MAGIC = "iVBORw0KGgo"  # base64 of the PNG signature
 FIGURE_LIMITS = {"frames": 6, "force": 2, "other": 4}
 STUB_HINT = "This function is still the release's stub: replace raise NotImplementedError() with your code."
 
 
 def _cell_pngs(cell) -> list[str]:
-    """The PNG outputs of one cell, base64; anything that is not a PNG is left out."""
+    """The PNG outputs of one cell, base64 (:func:`autograder.engine.outputs.is_png`); nothing else is taken."""
     found = []
     for output in cell.get("outputs", []):
         data = output.get("data", {}) if isinstance(output, dict) else {}
-        png = str(data.get("image/png", "")).replace("\n", "")
-        if png.startswith(PNG_MAGIC) and BASE64.fullmatch(png):
-            found.append(png)
+        png = data.get("image/png") if isinstance(data, dict) else None
+        if outputs.is_png(png):
+            found.append("".join(png).replace("\n", ""))
     return found
 
 

@@ -6,6 +6,7 @@ can neither lose nor duplicate an update.
 
 from __future__ import annotations
 
+import copy
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,7 +16,7 @@ from nbgrader.api import Gradebook, MissingEntry
 from sqlalchemy.exc import SAWarning
 
 from autograder.core.assignment import Assignment
-from autograder.engine import course, quality
+from autograder.engine import course, outputs, quality
 
 
 @dataclass(frozen=True)
@@ -55,13 +56,13 @@ def record(root: Path, assignment: Assignment, student: str, points: dict[str, f
            notebook: nbformat.NotebookNode | None) -> None:
     """Set ``student``'s autograded points (grade_id -> points) and store their graded notebook.
 
-    Code Quality is set apart, by :func:`record_quality`. Regrading overwrites; it never adds a
-    second row.
+    ``notebook`` is what formgrader and ``nbgrader generate_feedback`` will show: build it with
+    :func:`autograder.engine.outputs.stored_notebook` (verdicts and the student's own handed-in
+    outputs only), never pass the executed notebook. See :func:`store_notebook`. Code Quality is
+    set apart, by :func:`record_quality`. Regrading overwrites; it never adds a second row.
     """
     if notebook is not None:
-        path = root / "autograded" / student / assignment.id / assignment.notebook
-        path.parent.mkdir(parents=True, exist_ok=True)
-        nbformat.write(notebook, path)
+        store_notebook(root, assignment, student, notebook)
     with warnings.catch_warnings(), Gradebook(db_url(root)) as gb:
         warnings.simplefilter("ignore", SAWarning)  # nbgrader's own relationship warnings, not ours to fix
         gb.update_or_create_student(student)
@@ -74,6 +75,28 @@ def record(root: Path, assignment: Assignment, student: str, points: dict[str, f
             grade.auto_score = float(value)
             grade.needs_manual_grade = False
         gb.db.commit()
+
+
+def autograded_path(root: Path, assignment: Assignment, student: str) -> Path:
+    """Where the course keeps ``student``'s autograded notebook (the same place nbgrader autograde writes it)."""
+    return root / "autograded" / student / assignment.id / assignment.notebook
+
+
+def store_notebook(root: Path, assignment: Assignment, student: str, notebook: nbformat.NotebookNode) -> Path:
+    """Write ``notebook`` as ``student``'s autograded notebook, each output passed through ``safe_outputs`` again.
+
+    The second pass cannot tell the graded run's outputs from the student's (the caller's
+    :func:`autograder.engine.outputs.stored_notebook` does that); it only makes sure that no
+    markup or script reaches formgrader whatever a caller hands in.
+    """
+    notebook = copy.deepcopy(notebook)
+    for cell in notebook.cells:
+        if cell.get("cell_type") == "code":
+            cell.outputs = outputs.safe_outputs(cell.get("outputs", []))
+    path = autograded_path(root, assignment, student)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    nbformat.write(notebook, path)
+    return path
 
 
 def _hand_graded(manual_score: float | None, manual_comment: str | None) -> bool:
@@ -109,11 +132,16 @@ def suggest_quality(root: Path, assignment: Assignment) -> dict[str, QualityGrad
     """Suggest Code Quality for every submission of the course in ``root`` (after ``nbgrader autograde``).
 
     Each student's notebook is read from ``submitted/`` (or, failing that, ``autograded/``);
-    a student with neither gets the suggestion for an empty submission, 0.
+    a student with neither gets the suggestion for an empty submission, 0. The points each
+    criterion earned come from the gradebook (:func:`autograder.engine.course.scores`): a
+    function counts as answered only where its criterion earned points (see
+    :func:`autograder.engine.quality.suggest`); a student without scores has earned none.
     """
     with Gradebook(db_url(root)) as gb:
         students = sorted(s.student.id for s in gb.assignment_submissions(assignment.id))
     out, template = {}, nbformat.read(assignment.release, as_version=4)
+    scores = course.scores(root, assignment)
+    nothing = dict.fromkeys(assignment.points_by_criterion(), 0.0)
     for student in students:
         candidates = [root / folder / student / assignment.id / assignment.notebook
                       for folder in ("submitted", "autograded")]
@@ -122,5 +150,6 @@ def suggest_quality(root: Path, assignment: Assignment) -> dict[str, QualityGrad
             nb = nbformat.read(path, as_version=4) if path else None
         except (OSError, ValueError):  # unreadable: graded as an empty submission
             nb = None
-        out[student] = record_quality(root, assignment, student, quality.suggest(nb, template))
+        earned = scores[student].criteria if student in scores else nothing
+        out[student] = record_quality(root, assignment, student, quality.suggest(nb, template, earned=earned))
     return out

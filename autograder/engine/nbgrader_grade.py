@@ -9,40 +9,46 @@ an ``AssertionError`` with the judge's message. nbgrader's ``SaveAutoGrades`` th
 cells from those outputs as it always does, so the gradebook, ``generate_feedback`` and
 ``export`` hold exactly the verdicts of ``python -m autograder grade``.
 
-No output of the student's run is kept: the answer cells' outputs were cleared by nbgrader's
-sanitizing, and nothing the kernel printed reaches the stored notebook.
+Nothing the graded run printed or displayed reaches the stored notebook (or the feedback
+nbgrader renders from it). nbgrader's sanitizing has cleared every output before this
+preprocessor sees the notebook; the answer cells get back the outputs the student handed in,
+read from the submitted notebook (``submitted/<student>/<assignment>/<notebook>.ipynb`` of the
+configured :class:`~nbgrader.coursedir.CourseDirectory`) and made inert, as
+:func:`autograder.engine.outputs.stored_notebook` says. If that notebook cannot be read, the
+answer cells are stored without outputs (and the log says why).
 """
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import nbformat
+from nbgrader.coursedir import CourseDirectory
 from nbgrader.preprocessors import NbGraderPreprocessor
 from traitlets import Bool, Float
 
 from autograder.core import registry
+from autograder.core.assignment import Assignment
+from autograder.engine import outputs
+from autograder.engine.outputs import verdict_outputs
 from autograder.engine.sandbox import Limits, SandboxUnavailable, require_bwrap
 from autograder.engine.worker import grade_notebook
 
-
-def verdict_outputs(verdict: dict) -> list:
-    """The outputs a graded cell gets: none when it passed, an AssertionError with the judge's message when not."""
-    if verdict["passed"]:
-        return []
-    message = verdict.get("message") or "this check failed without recording why"
-    return [nbformat.v4.new_output("error", ename="AssertionError", evalue=message,
-                                   traceback=[f"AssertionError: {message}"])]
+__all__ = ["SandboxedGrade", "apply_verdicts", "submitted_notebook", "verdict_outputs"]
 
 
-def apply_verdicts(nb: nbformat.NotebookNode, result: dict) -> nbformat.NotebookNode:
-    """``nb`` with every output cleared and each graded cell's verdict written as its output."""
-    for cell in nb.cells:
-        if cell.cell_type != "code":
-            continue
-        gid = cell.metadata.get("nbgrader", {}).get("grade_id")
-        verdict = result["verdicts"].get(gid) if cell.metadata.get("nbgrader", {}).get("grade") else None
-        cell.outputs = verdict_outputs(verdict) if verdict is not None else []
-        cell.execution_count = None
-    return nb
+def apply_verdicts(assignment: Assignment, nb: nbformat.NotebookNode, result: dict,
+                   handed_in: nbformat.NotebookNode | None = None) -> nbformat.NotebookNode:
+    """``nb`` with each graded cell's verdict as its output, the answer cells' handed-in outputs made inert, and no
+    other output (see :func:`autograder.engine.outputs.stored_notebook`)."""
+    return outputs.stored_notebook(assignment, nb, result["verdicts"], handed_in)
+
+
+def submitted_notebook(config, meta: dict) -> Path:
+    """Where nbgrader keeps the notebook the student submitted (``meta``: the ``resources['nbgrader']`` it grades)."""
+    coursedir = CourseDirectory(config=config)
+    folder = coursedir.format_path(coursedir.submitted_directory, meta["student"], meta["assignment"])
+    return Path(folder) / f"{meta['notebook']}.ipynb"
 
 
 class SandboxedGrade(NbGraderPreprocessor):
@@ -69,4 +75,14 @@ class SandboxedGrade(NbGraderPreprocessor):
             self.log.info("%s: %s", meta["student"], note)
         if result["status"] != "ok":
             self.log.warning("%s: %s", meta["student"], result["message"])
-        return apply_verdicts(nb, result), resources
+        return apply_verdicts(assignment, nb, result, self._handed_in(meta)), resources
+
+    def _handed_in(self, meta: dict) -> nbformat.NotebookNode | None:
+        """The notebook as the student submitted it, outputs included; None (and a warning) if it cannot be read."""
+        path = submitted_notebook(self.config, meta)
+        try:
+            return nbformat.read(path, as_version=4)
+        except Exception as exc:  # noqa: BLE001 - the student's file; grading goes on without its outputs
+            self.log.warning("%s: the answer cells are stored without outputs: %s is unreadable (%s)",
+                             meta["student"], path, exc)
+            return None

@@ -21,8 +21,24 @@ Rubric (the notebook's ``quality_code`` cell shows the same text to students):
   finding (the rules ``E``, ``W``, ``F``, ``B``, ``N`` at line length 120, minus F821 and E402,
   which a notebook's names from other cells set off). ``# noqa`` comments are ignored.
 - **answered:** the three parts add up to 10, which is then scaled by the share of the
-  release's stub functions (``raise NotImplementedError()``) that have an answer. A blank
-  release scores 0.
+  release's stub functions (``raise NotImplementedError()``) that have an answer. Code Quality
+  is earned, not given: a function counts as answered only when
+
+  1. its body is no variant of a stub: ``pass``, ``...``, ``return None``, ``return``, a bare
+     ``raise``, ``raise NotImplementedError(...)``, a docstring alone, or any mix of these with
+     comments and strings (its last definition in the answer cells counts), and
+  2. its own criterion earned at least one autograded point in this grading (``earned``). The
+     criterion of a function is that of the release's answer cell that asks for it, by the
+     cell's grade-id prefix (``pose_solution`` -> ``pose``), wherever the student defines it.
+
+  A function that carries no points (its cell's prefix names no autograded criterion, e.g.
+  ``generate_side_grasp`` in ``side_solution``) should count when its own self-check passes in
+  the graded run. Self-check cells are left out of graded runs, and no other evidence of such a
+  function is recorded there, so for it rule 2 is skipped: it counts when it is no stub variant.
+  That is weaker than the rule it stands for (``return 0`` passes it); the instructor's review
+  covers it. A blank release, and one whose stubs say ``return None`` instead, score 0.
+  Without ``earned`` (``earned=None``: callers that have no grades, such as a quick look at a
+  notebook), rule 2 is skipped for every function.
 
 No part goes below 0; the score is rounded to the nearest half point.
 """
@@ -38,8 +54,8 @@ import subprocess
 import sys
 import tempfile
 import tokenize
-from collections.abc import Iterable
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import nbformat
@@ -58,6 +74,7 @@ FINDING_COST = 0.5
 MARKER = re.compile(r"^Suggested Code Quality: (\d+(?:\.\d+)?) / 10\b")
 RUFF_TIMEOUT_S = 60.0
 MAX_CELL_CHARS = 200_000  # a longer answer cell is not measured (it counts as not parsing)
+EARNED_MIN = 1.0  # autograded points a function's criterion must earn for the function to count as answered
 _LISTED = 6  # findings listed by name in the comment before "and N more"
 
 
@@ -84,7 +101,7 @@ class Function:
         code_lines: lines of its body that hold code (no blank, comment or docstring lines).
         documented: whether it has a docstring.
         needs_docstring: False for dunder methods, nested functions and stubs.
-        stub: its body (after the docstring) only raises NotImplementedError, passes or is ``...``.
+        stub: its body is a stub variant (see :func:`is_stub_body`).
         is_class: a class rather than a function.
     """
 
@@ -130,6 +147,7 @@ class Signals:
         unparsed: (grade_id, what is wrong) of each answer cell that is not valid Python or is too long.
         asked: qualified names of the functions the release leaves as stubs.
         ruff_error: why ruff could not check the cells (empty when it did).
+        asked_in: asked name -> grade id of the release's answer cell that asks for it.
     """
 
     functions: tuple[Function, ...]
@@ -138,12 +156,42 @@ class Signals:
     unparsed: tuple[tuple[str, str], ...]
     asked: tuple[str, ...]
     ruff_error: str = ""
+    asked_in: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def written(self) -> tuple[str, ...]:
+        """The asked functions whose last definition in the answer cells is no stub variant."""
+        last = {f.name: f for f in self.functions}
+        return tuple(name for name in self.asked
+                     if name in last and not last[name].stub and not last[name].is_class)
 
     @property
     def answered(self) -> tuple[str, ...]:
-        """The asked functions that are defined and are not stubs."""
-        done = {f.name for f in self.functions if not f.stub and not f.is_class}
-        return tuple(name for name in self.asked if name in done)
+        """The asked functions that are written (:attr:`written`), whatever their criterion earned."""
+        return self.written
+
+    def unearned(self, earned: Mapping[str, float] | None) -> tuple[str, ...]:
+        """The written functions whose own criterion earned under ``EARNED_MIN`` points (none if ``earned=None``)."""
+        if earned is None:
+            return ()
+        return tuple(name for name in self.written
+                     if (c := criterion_of(self.asked_in.get(name, ""), earned)) is not None
+                     and float(earned[c]) < EARNED_MIN)
+
+    def answered_given(self, earned: Mapping[str, float] | None) -> tuple[str, ...]:
+        """The asked functions that count as answered: written, and (with ``earned``) their criterion earned points."""
+        unearned = set(self.unearned(earned))
+        return tuple(name for name in self.written if name not in unearned)
+
+
+def criterion_of(grade_id: str, earned: Mapping[str, float]) -> str | None:
+    """The criterion of ``earned`` that answer cell ``grade_id`` belongs to, by the rubric's prefix rule.
+
+    That is the first name ``c`` of ``earned`` such that the grade id starts with ``c + '_'``
+    (see :meth:`autograder.core.assignment.Assignment.criterion_of`); None when the cell carries
+    no autograded points. ``earned`` must name every autograded criterion (0 for none earned).
+    """
+    return next((c for c in earned if grade_id.startswith(f"{c}_")), None)
 
 
 @dataclass(frozen=True)
@@ -163,7 +211,7 @@ class Suggestion:
         points: the suggestion, 0 to 10 in steps of 0.5.
         parts: rubric part -> points earned in it before scaling (max in ``PARTS``).
         deductions: every deduction, in rubric order.
-        answered: asked functions that have an answer.
+        answered: asked functions that count as answered (see the module docstring).
         asked: functions the release leaves for the student.
         comment: the human-readable explanation; its first line matches ``MARKER``.
     """
@@ -212,19 +260,32 @@ def answer_cells(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNo
 # -- functions and docstrings ----------------------------------------------------------------
 
 
-def _is_stub(body: list[ast.stmt]) -> bool:
-    rest = body[1:] if body and _docstring_node(body[0]) else body
-    if len(rest) != 1:
-        return not rest
-    stmt = rest[0]
+def _is_stub_statement(stmt: ast.stmt) -> bool:
+    """One statement of a stub: ``pass``, a bare constant (a string or ``...``), ``return``, ``return None``,
+    a bare ``raise`` or ``raise NotImplementedError`` (called or not, ``from`` anything)."""
     if isinstance(stmt, ast.Pass):
         return True
-    if isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Constant) and stmt.value.value is Ellipsis:
-        return True
-    if isinstance(stmt, ast.Raise) and stmt.exc is not None:
+    if isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Constant):
+        return isinstance(stmt.value.value, str) or stmt.value.value is Ellipsis
+    if isinstance(stmt, ast.Return):
+        return stmt.value is None or (isinstance(stmt.value, ast.Constant) and stmt.value.value is None)
+    if isinstance(stmt, ast.Raise):
+        if stmt.exc is None:
+            return True
         exc = stmt.exc.func if isinstance(stmt.exc, ast.Call) else stmt.exc
-        return isinstance(exc, ast.Name) and exc.id == "NotImplementedError"
+        name = exc.id if isinstance(exc, ast.Name) else exc.attr if isinstance(exc, ast.Attribute) else ""
+        return name in ("NotImplementedError", "NotImplemented")
     return False
+
+
+def is_stub_body(body: list[ast.stmt]) -> bool:
+    """Whether a function body is a variant of a stub: it holds only stub statements (:func:`_is_stub_statement`).
+
+    Comments are not statements, so ``pass``, ``...``, ``return None``, ``return``, a bare
+    ``raise``, ``raise NotImplementedError(...)``, a docstring alone, and any mix of these with
+    comments and strings, are all stubs; a body with any other statement is not.
+    """
+    return all(_is_stub_statement(stmt) for stmt in body)
 
 
 def _docstring_node(stmt: ast.stmt) -> bool:
@@ -260,7 +321,7 @@ def _functions_in(answer: Answer, tree: ast.Module) -> list[Function]:
             is_class = isinstance(node, ast.ClassDef)
             name = f"{prefix}{node.name}"
             end = node.end_lineno or node.lineno
-            stub = not is_class and _is_stub(node.body)
+            stub = not is_class and is_stub_body(node.body)
             dunder = node.name.startswith("__") and node.name.endswith("__")
             found.append(Function(
                 name=name, cell=answer.grade_id, line=node.lineno,
@@ -392,13 +453,14 @@ def duplicates(parsed: list[tuple[Answer, ast.Module]], size: int = DUPLICATE_LI
 # -- measuring and scoring -------------------------------------------------------------------
 
 
-def _asked(template: nbformat.NotebookNode) -> tuple[str, ...]:
-    names = []
+def _asked(template: nbformat.NotebookNode) -> dict[str, str]:
+    """Qualified name -> answer cell of each function the release leaves as a stub, in the release's order."""
+    names: dict[str, str] = {}
     for answer in answer_cells(template, template):
         tree = _parse(answer)
         if isinstance(tree, ast.Module):
-            names += [f.name for f in _functions_in(answer, tree) if f.stub]
-    return tuple(names)
+            names.update((f.name, f.cell) for f in _functions_in(answer, tree) if f.stub and f.name not in names)
+    return names
 
 
 def measure(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNode) -> Signals:
@@ -427,7 +489,8 @@ def measure(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNode) -
         findings, ruff_error = ruff_findings(answers), ""
     except RuffFailed as exc:  # the instructor is told in the comment; grading goes on
         findings, ruff_error = (), str(exc)
-    return Signals(tuple(functions), findings, duplicates(parsed), tuple(unparsed), _asked(template), ruff_error)
+    asked = _asked(template)
+    return Signals(tuple(functions), findings, duplicates(parsed), tuple(unparsed), tuple(asked), ruff_error, asked)
 
 
 def _capped(part: str, deductions: list[Deduction]) -> float:
@@ -476,11 +539,16 @@ def _part_line(part: str, earned: float, items: list[Deduction]) -> str:
     return head + ":\n" + "\n".join(f"    - {line}" for line in listed)
 
 
-def score(signals: Signals) -> Suggestion:
-    """The rubric applied to ``signals``: points, per-part points and the comment (Markdown, as formgrader shows it)."""
+def score(signals: Signals, earned: Mapping[str, float] | None = None) -> Suggestion:
+    """The rubric applied to ``signals``: points, per-part points and the comment (Markdown, as formgrader shows it).
+
+    ``earned``: autograded points per criterion of this grading (every autograded criterion named);
+    None skips the rule that a function's criterion must have earned points (see the module docstring).
+    """
     found = deductions(signals)
     parts = {part: _capped(part, list(found)) for part in PARTS}
-    answered, asked = len(signals.answered), len(signals.asked)
+    done, unearned = signals.answered_given(earned), signals.unearned(earned)
+    answered, asked = len(done), len(signals.asked)
     share = answered / asked if asked else 1.0
     points = round_half(sum(parts.values()) * share)
     lines = [f"Suggested Code Quality: {points:g} / 10 (measured by the autograder on your answer cells; "
@@ -489,19 +557,35 @@ def score(signals: Signals) -> Suggestion:
     if signals.ruff_error:
         items.append(f"ruff could not check these cells ({signals.ruff_error}), so Clean counts no ruff findings.")
     if asked:
-        missing = [name for name in signals.asked if name not in signals.answered]
-        line = f"Answered {answered} of {asked} functions"
+        missing = [name for name in signals.asked if name not in signals.written]
+        why = []
         if missing:
-            line += (f"; still stubs or missing: {', '.join(f'`{name}`' for name in missing)}. "
-                     f"The parts' {sum(parts.values()):g} points are scaled by {answered}/{asked}")
+            why.append(f"still stubs or missing: {', '.join(f'`{name}`' for name in missing)}")
+        if unearned:
+            named = ", ".join(f"`{name}` ({criterion_of(signals.asked_in[name], earned)})" for name in unearned)
+            why.append(f"written, but their criterion earned no autograded point: {named}")
+        line = f"Answered {answered} of {asked} functions"
+        if why:
+            line += f"; {'; '.join(why)}. The parts' {sum(parts.values()):g} points are scaled by {answered}/{asked}"
         items.append(line + ".")
     lines += [f"- {item}" for item in items]
     return Suggestion(points, parts, found, answered, asked, "\n".join(lines))
 
 
-def suggest(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNode) -> Suggestion:
-    """The suggested Code Quality of submission ``nb`` (see the module docstring for the rubric)."""
-    return score(measure(nb, template))
+def suggest(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNode,
+            earned: Mapping[str, float] | None = None) -> Suggestion:
+    """The suggested Code Quality of submission ``nb`` (see the module docstring for the rubric).
+
+    Args:
+        nb: the submission (None: nothing handed in).
+        template: the assignment's release notebook, which says which cells are answers.
+        earned: autograded points per criterion that this student earned in this grading, naming
+            every autograded criterion (``result["criteria"]`` of the batch grader, or
+            ``course.scores(...)[student].criteria``). A function whose criterion earned less than
+            ``EARNED_MIN`` points counts as unanswered. None skips that rule, as callers without
+            grades need (then only stub variants count as unanswered).
+    """
+    return score(measure(nb, template), earned)
 
 
 def suggested_points(comment: str | None) -> float | None:
