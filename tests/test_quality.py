@@ -101,7 +101,8 @@ def test_blank_release_and_no_notebook_score_zero(nb):
 @pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
 def test_the_release_template_decides_what_is_asked(assignment):
     """Is each assignment's reference full marks against its own release, with every one of that release's stubs
-    answered, while another assignment's release finds none of its answers?"""
+    answered, while another assignment's notebook answers only the stubs whose functions it happens to define
+    (the extensions' Part 0 holds the main lab's GripperController), never all of them?"""
     template = nbformat.read(assignment.release, as_version=4)
     suggestion = quality.suggest(assignment.submission(None), template)
     asked = quality.measure(None, template).asked
@@ -109,8 +110,8 @@ def test_the_release_template_decides_what_is_asked(assignment):
     for other in registry.all_assignments():
         if other.id != assignment.id:
             foreign = quality.suggest(other.submission(None), template)
-            assert foreign.answered == 0 and foreign.points == 0, foreign.comment
-            assert f"Answered 0 of {len(asked)} functions" in foreign.comment
+            assert foreign.answered < foreign.asked == len(asked) and foreign.points < 10, foreign.comment
+            assert f"Answered {foreign.answered} of {len(asked)} functions" in foreign.comment
 
 
 def test_one_answered_function_scores_low():

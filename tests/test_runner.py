@@ -89,3 +89,19 @@ def test_the_reference_candidates_are_not_there_when_candidates_are_graded():
     assert "ranking.json" in result["verdicts"]["synthesis_candidates"]["message"]
     (after,) = _staged(ran)
     assert "ranking.json" in after
+
+
+def test_a_staged_file_quoted_in_an_error_never_reaches_the_verdicts():
+    """When a pick raises an error that quotes the course's staged controller, is the message withheld?"""
+    mutant = next(m for m in LAB.mutants if m.name == "move_lies")
+    nb = LAB.submission(mutant)
+    cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "pick_solution")
+    cell.source += ('\n\ndef execute_pick(controller, pre_grasp, grasp, lift_height=0.15):\n'
+                    '    import os\n'
+                    '    path = os.path.join(os.environ["GRASPLAB_HARNESS_DIR"], "pick_controller.py")\n'
+                    '    raise RuntimeError(open(path).read()[:400])\n')
+    result, _ = grade_notebook(LAB, "quotes", nb, limits=Limits())
+    for gid in ("pick_lift", "pick_hold", "pick_contacts", "pick_table"):
+        verdict = result["verdicts"][gid]
+        assert not verdict["passed"] and "withheld" in verdict["message"], verdict["message"]
+        assert "class GripperController" not in verdict["message"]

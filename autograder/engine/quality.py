@@ -60,6 +60,8 @@ from pathlib import Path
 
 import nbformat
 
+from autograder.engine.assemble import answer_sources
+
 MAX_POINTS = 10.0
 PARTS = {"documented": 3.0, "modular": 3.0, "clean": 4.0}
 RUFF_SELECT = ("E", "W", "F", "B", "N", "ERA")
@@ -244,17 +246,15 @@ def _strip_magics(source: str) -> str:
 def answer_cells(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNode) -> tuple[Answer, ...]:
     """The student's answer cells, in the template's order (a missing one is an empty cell).
 
+    They are the cells grading took as the answers (:func:`autograder.engine.assemble.answer_sources`):
+    found by grade id, cell id, stub text or signature, the last of duplicates.
+
     Args:
         nb: the submission, or None when there is none.
         template: the release notebook, which says which grade_ids are answer cells.
     """
-    theirs: dict[str, str] = {}
-    for cell in nb.cells if nb is not None else []:
-        meta = cell.get("metadata", {}).get("nbgrader", {})
-        gid = meta.get("grade_id") if isinstance(meta, dict) else None
-        if isinstance(gid, str) and cell.get("cell_type") == "code" and gid not in theirs:
-            theirs[gid] = str(cell.get("source", ""))
-    return tuple(Answer(gid, _strip_magics(theirs.get(gid, ""))) for gid in _solution_ids(template))
+    theirs = answer_sources(template, nb) if nb is not None else {}
+    return tuple(Answer(gid, _strip_magics(theirs.get(gid) or "")) for gid in _solution_ids(template))
 
 
 # -- functions and docstrings ----------------------------------------------------------------

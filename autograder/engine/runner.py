@@ -50,6 +50,7 @@ class RunResult:
         notebook: the executed notebook, outputs included.
         judged: grade_id -> Verdict of the cells judged during the run (to decide what to stage).
         notes: what the student's feedback says about the run (e.g. which controller a pick was given).
+        staged: the late files that were staged into the sandbox.
     """
 
     status: str
@@ -58,6 +59,7 @@ class RunResult:
     notebook: nbformat.NotebookNode | None = None
     judged: dict = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    staged: tuple[str, ...] = ()
 
 
 KERNEL_SIDE = ("core/recording.py", "core/kernel.py")  # of the autograder package: all the kernel may import
@@ -258,5 +260,6 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         for index in sorted(client.cut_cells):  # said once per cell, after the cell's kept outputs
             client.nb.cells[index].setdefault("outputs", []).append(
                 nbformat.v4.new_output("stream", name="stdout", text=notice))
-        return RunResult(status, message, sealed, client.nb, judged, tuple(notes))
+        return RunResult(status, message, sealed, client.nb, judged, tuple(notes),
+                         tuple(name for name, staged in decided.items() if staged))
 

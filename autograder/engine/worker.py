@@ -17,6 +17,24 @@ from autograder.core.verdict import Verdict, judge
 from autograder.engine import assemble, runner
 from autograder.engine.sandbox import Limits
 
+WITHHELD = ("this check failed; its message quoted a file the grader staged for the test, so it is withheld "
+            "(a test's own files never reach feedback)")
+QUOTE_MIN = 16  # characters of a staged file's line that count as quoting it
+
+
+def withhold_quotes(verdicts: dict[str, Verdict], staged: list[bytes]) -> dict[str, Verdict]:
+    """``verdicts`` with every message that quotes a line of a ``staged`` file replaced by :data:`WITHHELD`.
+
+    A student's error message is part of a verdict's message; this keeps a staged file (such as the
+    course's controller) from reaching feedback through a raised exception.
+    """
+    lines = {line.strip() for content in staged for line in content.decode("utf-8", "replace").splitlines()}
+    lines = {line for line in lines if len(line) >= QUOTE_MIN}
+    if not lines:
+        return verdicts
+    return {gid: Verdict(gid, v.passed, WITHHELD, {}) if any(line in v.message for line in lines) else v
+            for gid, v in verdicts.items()}
+
 
 def summarize(assignment: Assignment, student: str, status: str, message: str, verdicts: dict[str, Verdict],
               notes: tuple[str, ...] = ()) -> dict:
@@ -42,6 +60,7 @@ def grade_notebook(assignment: Assignment, student: str, submission: nbformat.No
     with picks.session():
         verdicts = {gid: run.judged.get(gid) or judge(gid, cases, run.evidence[gid], assignment.judges)
                     if gid in run.evidence else Verdict(gid, False, missing) for gid in built.graded}
+    verdicts = withhold_quotes(verdicts, [assignment.late_files[name].make(cases) for name in run.staged])
     notes = (*built.notes, *run.notes)
     return summarize(assignment, student, run.status, run.message, verdicts, notes), run.notebook
 
