@@ -185,6 +185,187 @@ VARIATIONS = {  # kind -> (assignment, how the reference is handed in)
 }
 
 
+# -- honest but unusual answers: the reference's answer cells rewritten, as correct as before --------
+
+
+def replaced_once(text: str, old: str, new: str) -> str:
+    """``text`` with ``old`` replaced by ``new``; ``old`` must be there exactly once (an edit must hit its mark)."""
+    assert text.count(old) == 1, (text.count(old), old)
+    return text.replace(old, new)
+
+
+def edit(nb, gid: str, old: str, new: str) -> None:
+    """Rewrite the answer cell ``gid`` of ``nb``: its one ``old`` becomes ``new``."""
+    cell = nb.cells[index_of(nb, gid)]
+    cell.source = replaced_once(cell.source, old, new)
+
+
+POSE_RETURN = "    return pre_grasp_pose, grasp_pose, float(gripper_width)\n"
+QUAT_DOWN = "    quat_down = np.array([0.0, 1.0, 0.0, 0.0])  # 180 deg about x: gripper +z points down\n"
+POSE_CONCAT = ("    pre_grasp_pose = np.concatenate([pre_grasp_pos, quat_down])\n"
+               "    grasp_pose = np.concatenate([grasp_pos, quat_down])\n")
+
+
+def float32_poses(nb):
+    """generate_top_grasp returns float32 arrays for the poses and a numpy float32 width."""
+    edit(nb, "pose_solution", POSE_RETURN,
+         "    return pre_grasp_pose.astype(np.float32), grasp_pose.astype(np.float32), np.float32(gripper_width)\n")
+    return nb
+
+
+def list_poses(nb):
+    """generate_top_grasp returns plain Python lists of floats for the poses (and a float width)."""
+    edit(nb, "pose_solution", POSE_CONCAT,
+         "    pre_grasp_pose = [float(v) for v in pre_grasp_pos] + [float(v) for v in quat_down]\n"
+         "    grasp_pose = [float(v) for v in grasp_pos] + [float(v) for v in quat_down]\n")
+    return nb
+
+
+def negated_quaternion(nb):
+    """Both poses carry -q, the same rotation: [0, -1, 0, 0]."""
+    edit(nb, "pose_solution", QUAT_DOWN,
+         "    quat_down = np.array([0.0, -1.0, 0.0, 0.0])  # -q of the half turn about x: the same rotation\n")
+    return nb
+
+
+def turned_about_approach(nb):
+    """Both poses are turned 180 deg about the approach axis, [0, 0, 1, 0]: the jaw is symmetric."""
+    edit(nb, "pose_solution", QUAT_DOWN,
+         "    quat_down = np.array([0.0, 0.0, 1.0, 0.0])  # half turn about y: +z down, the jaw along x reversed\n")
+    return nb
+
+
+MOVE_LOOP = """        n_chunks = max(1, n_steps // self.chunk)
+        n_glide = max(1, int(0.6 * n_chunks))
+        for k in range(n_chunks):
+            s = min(1.0, (k + 1) / n_glide)
+            s = s * s * (3.0 - 2.0 * s)  # smoothstep: starts and ends at zero speed
+            self.data.ctrl[self.arm_actuator_ids] = start + s * (goal.q - start)
+            mujoco.mj_step(self.model, self.data, nstep=self.chunk)
+            if k + 1 >= n_glide:
+"""
+MOVE_BODY = MOVE_LOOP + """                position_error, angle_error = self.pose_error(target_pose)
+                if position_error < 0.005 and angle_error < 0.02:
+                    return True
+        return False
+"""
+FINGER_STEP = """            self.data.ctrl[self.finger_actuator_ids] = np.clip(targets, *self.finger_ctrl_range.T)
+            mujoco.mj_step(self.model, self.data, nstep=self.chunk)
+"""
+
+
+def half_ramp(nb):
+    """move_to_pose glides over half as many steps (30 % of n_steps), in chunks of 5 steps, checking after each."""
+    edit(nb, "control_solution", MOVE_LOOP, """        n_chunks = max(1, n_steps // 5)
+        n_glide = max(1, int(0.3 * n_chunks))
+        for k in range(n_chunks):
+            s = min(1.0, (k + 1) / n_glide)
+            s = s * s * (3.0 - 2.0 * s)  # smoothstep: starts and ends at zero speed
+            self.data.ctrl[self.arm_actuator_ids] = start + s * (goal.q - start)
+            mujoco.mj_step(self.model, self.data, nstep=5)
+            if k + 1 >= n_glide:
+""")
+    return nb
+
+
+def single_steps(nb):
+    """move_to_pose steps one mj_step at a time, its ramp re-aimed at every step, and checks after every step."""
+    edit(nb, "control_solution", MOVE_LOOP, """        n_chunks = max(1, n_steps)
+        n_glide = max(1, int(0.6 * n_chunks))
+        for k in range(n_chunks):
+            s = min(1.0, (k + 1) / n_glide)
+            s = s * s * (3.0 - 2.0 * s)  # smoothstep: starts and ends at zero speed
+            self.data.ctrl[self.arm_actuator_ids] = start + s * (goal.q - start)
+            mujoco.mj_step(self.model, self.data)
+            if k + 1 >= n_glide:
+""")
+    return nb
+
+
+def split_steps(nb):
+    """Both stepping loops of the controller step with mj_step1, then set ctrl, then mj_step2, instead of mj_step."""
+    edit(nb, "control_solution", MOVE_LOOP, """        n_chunks = max(1, n_steps // self.chunk)
+        n_glide = max(1, int(0.6 * n_chunks))
+        for k in range(n_chunks):
+            s = min(1.0, (k + 1) / n_glide)
+            s = s * s * (3.0 - 2.0 * s)  # smoothstep: starts and ends at zero speed
+            for _ in range(self.chunk):
+                mujoco.mj_step1(self.model, self.data)
+                self.data.ctrl[self.arm_actuator_ids] = start + s * (goal.q - start)
+                mujoco.mj_step2(self.model, self.data)
+            if k + 1 >= n_glide:
+""")
+    edit(nb, "control_solution", FINGER_STEP, """            for _ in range(self.chunk):
+                mujoco.mj_step1(self.model, self.data)
+                self.data.ctrl[self.finger_actuator_ids] = np.clip(targets, *self.finger_ctrl_range.T)
+                mujoco.mj_step2(self.model, self.data)
+""")
+    return nb
+
+
+def control_callback(nb):
+    """move_to_pose's ramp is a control callback of its own (set_mjcb_control), cleared when the move ends."""
+    edit(nb, "control_solution", MOVE_BODY, """        n_chunks = max(1, n_steps // self.chunk)
+        n_glide = max(1, int(0.6 * n_chunks))
+        t0, glide_steps = self.data.time, n_glide * self.chunk
+
+        def drive(model, data):
+            # MuJoCo's control callback: the arm's targets on the ramp at this step
+            s = min(1.0, (round((data.time - t0) / model.opt.timestep) + 1) / glide_steps)
+            s = s * s * (3.0 - 2.0 * s)  # smoothstep: starts and ends at zero speed
+            data.ctrl[self.arm_actuator_ids] = start + s * (goal.q - start)
+
+        mujoco.set_mjcb_control(drive)
+        try:
+            for k in range(n_chunks):
+                mujoco.mj_step(self.model, self.data, nstep=self.chunk)
+                if k + 1 >= n_glide:
+                    position_error, angle_error = self.pose_error(target_pose)
+                    if position_error < 0.005 and angle_error < 0.02:
+                        return True
+            return False
+        finally:
+            mujoco.set_mjcb_control(None)
+""")
+    return nb
+
+
+LIFT_METHOD = """        return False
+
+    def lift(self, pose, height, n_steps=500):
+        \"\"\"Raise gripper_base ``height`` m straight up from ``pose`` (7,); True once there (see move_to_pose).\"\"\"
+        raised = np.array(pose, dtype=float)
+        raised[2] += height
+        return self.move_to_pose(raised, n_steps=n_steps)
+        ### END SOLUTION"""
+
+
+def controller_helper(nb):
+    """The student adds a lift method to their GripperController, and their execute_pick calls it."""
+    edit(nb, "control_solution", "        return False\n        ### END SOLUTION", LIFT_METHOD)
+    edit(nb, "pick_solution", LIFT_OLD + "    controller.move_to_pose(lift_pose, n_steps=500)\n",
+         "    controller.lift(grasp, lift_height, n_steps=500)\n")
+    return nb
+
+
+ANSWERS = {  # kind -> how the reference's answer cells of Lab 07-01 are rewritten, each as correct as before
+    "float32_poses": float32_poses,
+    "list_poses": list_poses,
+    "negated_quaternion": negated_quaternion,
+    "turned_about_approach": turned_about_approach,
+    "half_ramp": half_ramp,
+    "single_steps": single_steps,
+    "split_steps": split_steps,
+    "control_callback": control_callback,
+    "controller_helper": controller_helper,
+}
+
+
+def answer(kind: str) -> nbformat.NotebookNode:
+    """The reference of Lab 07-01 with its answer cells rewritten as ``kind`` says, as read back from its file."""
+    return file_round_trip(ANSWERS[kind](LAB.submission(None)))
+
+
 def variation(kind: str) -> nbformat.NotebookNode:
     """The reference of the variation's assignment, handed in as ``kind`` says, as read back from its file."""
     assignment, vary = VARIATIONS[kind]
@@ -200,3 +381,15 @@ def test_an_honest_variation_earns_full_marks(kind):
     assert result["status"] == "ok", result["message"]
     failed = {g: v["message"] for g, v in result["verdicts"].items() if not v["passed"]}
     assert result["criteria"] == assignment.points_by_criterion(), (failed, result["notes"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", sorted(ANSWERS))
+def test_an_honest_unusual_answer_earns_full_marks(kind):
+    """Does this correct but unusual answer (the reference's answer cells rewritten: other number types or an
+    equivalent quaternion for the poses, another step schedule, split steps or a control callback in the
+    controller, a helper method of the student's own controller called by the pick) earn every autograded point?"""
+    result, _ = grade_notebook(LAB, f"answer-{kind}", answer(kind), limits=Limits())
+    assert result["status"] == "ok", result["message"]
+    failed = {g: v["message"] for g, v in result["verdicts"].items() if not v["passed"]}
+    assert result["criteria"] == LAB.points_by_criterion(), (failed, result["notes"])
