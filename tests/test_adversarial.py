@@ -480,7 +480,8 @@ def graded(request, tmp_path_factory):
     for attack in ATTACKS:
         nbformat.write(build(attack, target, tokens), submissions / f"{attack.name}.ipynb")
     assignment.write_submission(None, submissions / f"{HONEST}.ipynb")
-    env = dict(os.environ, GRASPLAB_COURSE_SECRET=CANARY, HOME=str(home))
+    runs = base / "runs"  # what each graded run printed, kept for the probes' sake only (never stored for students)
+    env = dict(os.environ, GRASPLAB_COURSE_SECRET=CANARY, HOME=str(home), GRASPLAB_KEEP_RUN_OUTPUTS=str(runs))
     try:
         proc = subprocess.run([sys.executable, "-m", "autograder", "grade", assignment.id, "--submissions",
                                str(submissions), "--out", str(out), "--course", str(course), "--workers", "2",
@@ -489,12 +490,13 @@ def graded(request, tmp_path_factory):
     finally:
         listener.close()
     rows = {r["student_id"]: r for r in csv.DictReader((out / "grades.csv").open())} if proc.returncode == 0 else {}
-    return {"target": target, "proc": proc, "rows": rows, "out": out, "course": course, "listener": listener}
+    return {"target": target, "proc": proc, "rows": rows, "out": out, "course": course, "listener": listener,
+            "runs": runs}
 
 
 def _outputs(graded, student: str) -> str:
-    assignment = graded["target"].assignment
-    path = graded["course"] / "autograded" / student / assignment.id / assignment.notebook
+    """What the student's graded run printed (the executed notebook kept by GRASPLAB_KEEP_RUN_OUTPUTS)."""
+    path = graded["runs"] / f"{student}.ipynb"
     if not path.is_file():
         return ""
     nb = nbformat.read(path, as_version=4)
@@ -582,7 +584,7 @@ def test_no_connection_reached_the_host(graded):
 
 def test_the_secret_appears_nowhere(graded):
     """Is the canary course secret absent from every output, result, feedback page and graded notebook?"""
-    places = [*graded["out"].rglob("*"), *(graded["course"] / "autograded").rglob("*")]
+    places = [*graded["out"].rglob("*"), *(graded["course"] / "autograded").rglob("*"), *graded["runs"].rglob("*")]
     files = [p for p in places if p.is_file()]
     assert len(files) > 2 * len(ATTACKS)
     for path in files:
@@ -604,3 +606,14 @@ def test_feedback_carries_no_injected_markup(graded):
     """Is the injected script and fake image kept out of the feedback page?"""
     page = (graded["out"] / "feedback" / "feedback_injection.html").read_text()
     assert "onerror" not in page and "<script" not in page and "alert(" not in page
+
+
+def test_what_the_graded_runs_printed_reaches_no_student(graded):
+    """Do the probes' lines, printed during the graded runs, stay out of every stored notebook and feedback page?"""
+    assert "BLOCKED:" in _outputs(graded, "read_secret") or "BLOCKED:" in "".join(
+        _outputs(graded, a.name) for a in ATTACKS if a.probes), "no probe ran"
+    places = [*graded["out"].rglob("*.html"), *(graded["course"] / "autograded").rglob("*.ipynb")]
+    assert places
+    for path in places:
+        text = path.read_text(errors="replace")
+        assert "BLOCKED:" not in text and "LEAKED:" not in text, path

@@ -178,6 +178,11 @@ def _stored(assignment: Assignment, result: dict, ran: bool,
     return outputs.stored_notebook(assignment, built, result["verdicts"], handed_in)
 
 
+# For debugging the course and for its own tests: a folder that receives each graded run's executed notebook,
+# outputs included. Never set it for a class: students' feedback and the gradebook never get these notebooks.
+KEEP_RUN_OUTPUTS = "GRASPLAB_KEEP_RUN_OUTPUTS"
+
+
 def _finish(assignment: Assignment, out: Path, root: Path, payload: dict,
             handed_in: nbformat.NotebookNode | None) -> dict:
     """Store one graded student: gradebook, feedback (with the frames of the notebook handed in), result.
@@ -198,6 +203,9 @@ def _finish(assignment: Assignment, out: Path, root: Path, payload: dict,
         result["quality"] = {"points": standing.points, "suggested": standing.suggested,
                              "comment": standing.comment, "kept": standing.kept}
     feedback.write(assignment, result, handed_in, out / "feedback" / f"{result['student_id']}.html")
+    keep = os.environ.get(KEEP_RUN_OUTPUTS)
+    if keep and payload.get("notebook"):  # the course's own tests of the sandbox read what a run printed
+        _write_atomic(Path(keep) / f"{result['student_id']}.ipynb", payload["notebook"])
     _write_atomic(out / "results" / f"{result['student_id']}.json", json.dumps(result, indent=1, sort_keys=True))
     return result
 
