@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import csv
 import io
+import os
 import subprocess
 import sys
 import uuid
@@ -203,7 +204,8 @@ def graded(request, tmp_path_factory):
     proc = subprocess.run([sys.executable, "-m", "autograder", "grade", target.assignment_id, "--submissions",
                            str(submissions), "--out", str(base / "out"), "--course", str(base / "course"),
                            "--workers", "2", "--cell-timeout", str(CELL_TIMEOUT), "--timeout", "200"],
-                          cwd=REPO, capture_output=True, text=True, timeout=1500)
+                          cwd=REPO, capture_output=True, text=True, timeout=1500,
+                          env=dict(os.environ, GRASPLAB_KEEP_RUN_OUTPUTS=str(base / "runs")))
     rows = {r["student_id"]: r for r in csv.DictReader((base / "out" / "grades.csv").open())}
     return target, proc, rows, base
 
@@ -240,8 +242,11 @@ def test_notes_explain_duplicates_and_deletions(graded):
 
 
 def test_huge_output_was_cut_and_kept_within_budget(graded):
-    """Was the 300 MB of output cut off in the stored notebook, with a notice?"""
+    """Was the 300 MB printed during the graded run cut off within the budget, with a notice, and is none of it
+    in the stored notebook?"""
     assignment = graded[0].assignment
-    path = graded[3] / "course" / "autograded" / "huge_output" / assignment.id / assignment.notebook
-    assert path.stat().st_size < 20 * 2**20
-    assert "output cut off" in path.read_text()
+    run = graded[3] / "runs" / "huge_output.ipynb"
+    assert run.stat().st_size < 20 * 2**20
+    assert "output cut off" in run.read_text()
+    stored = graded[3] / "course" / "autograded" / "huge_output" / assignment.id / assignment.notebook
+    assert stored.stat().st_size < 2**20 and "output cut off" not in stored.read_text()
