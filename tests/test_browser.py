@@ -52,18 +52,18 @@ RUN_TIMEOUT = 900.0  # s for a whole notebook: OSMesa renders on a shared 2-core
 
 
 @pytest.fixture(scope="module", autouse=True)
-
-def _update_docs(shot, name: str) -> None:
-    """Replace the README's screenshot ``docs/<name>`` with ``shot``, when GRASPLAB_UPDATE_DOCS=1 asks for it."""
-    if os.environ.get("GRASPLAB_UPDATE_DOCS") == "1":
-        shutil.copyfile(shot, REPO / "docs" / name)
-
 def _chromium_installed() -> None:
     """Fail (never skip) every browser test at once when Chromium is missing."""
     try:
         require_chromium()
     except BrowserMissing as exc:
         pytest.fail(str(exc), pytrace=False)
+
+
+def _update_docs(shot, name: str) -> None:
+    """Replace the README's screenshot ``docs/<name>`` with ``shot``, when GRASPLAB_UPDATE_DOCS=1 asks for it."""
+    if os.environ.get("GRASPLAB_UPDATE_DOCS") == "1":
+        shutil.copyfile(shot, REPO / "docs" / name)
 
 
 @pytest.fixture(scope="module")
