@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import json
 import os
 import re
 import socket
@@ -612,8 +613,13 @@ def test_what_the_graded_runs_printed_reaches_no_student(graded):
     """Do the probes' lines, printed during the graded runs, stay out of every stored notebook and feedback page?"""
     assert "BLOCKED:" in _outputs(graded, "read_secret") or "BLOCKED:" in "".join(
         _outputs(graded, a.name) for a in ATTACKS if a.probes), "no probe ran"
-    places = [*graded["out"].rglob("*.html"), *(graded["course"] / "autograded").rglob("*.ipynb")]
-    assert places
-    for path in places:
+    pages = list(graded["out"].rglob("*.html"))
+    stored = list((graded["course"] / "autograded").rglob("*.ipynb"))
+    assert pages and stored
+    for path in pages:
         text = path.read_text(errors="replace")
         assert "BLOCKED:" not in text and "LEAKED:" not in text, path
+    for path in stored:  # the probes' code is in the cells; what they printed must not be in any output
+        nb = nbformat.read(path, as_version=4)
+        printed = json.dumps([o for c in nb.cells for o in c.get("outputs", [])])
+        assert "BLOCKED:" not in printed and "LEAKED:" not in printed, path
