@@ -36,8 +36,10 @@ from autograder.core.secret import secret_source  # noqa: E402
 from autograder.engine import inkernel  # noqa: E402
 
 if inkernel.enabled():
-    print(f"grasplab: {inkernel.FLAG}=1, so nbgrader runs the hidden checks in the student's kernel, unsandboxed. "
-          "Use this to debug the course only, never to grade a class.", file=sys.stderr)
+    if not os.environ.get("_GRASPLAB_INKERNEL_WARNED"):
+        os.environ["_GRASPLAB_INKERNEL_WARNED"] = "1"  # nbgrader reads this file several times
+        print(f"grasplab: {inkernel.FLAG}=1, so nbgrader runs the hidden checks in the student's kernel, "
+              "unsandboxed. Use this to debug the course only, never to grade a class.", file=sys.stderr)
 else:
     from nbconvert.preprocessors import ClearMetadataPreprocessor  # noqa: E402
     from nbgrader.preprocessors import (  # noqa: E402

@@ -75,13 +75,20 @@ def test_declared_cells_are_the_notebooks_graded_cells(assignment):
 
 @pytest.mark.parametrize("assignment", registry.all_assignments(), ids=lambda a: a.id)
 def test_every_recorder_and_function_exists(assignment):
-    """Does every declared cell name a recorder of the assignment's recorders module?"""
+    """Does every declared cell name a recorder of the assignment's recorders module, and a function (or class) that
+    a stub of the release asks the student for?"""
     import importlib
 
+    import nbformat
+
     recorders = importlib.import_module(assignment.recorders)
+    release = nbformat.read(assignment.release, as_version=4)
+    asked = {node.name for cell in release.cells if cell.cell_type == "code"
+             and cell.metadata.get("nbgrader", {}).get("solution")
+             for node in ast.parse(cell.source).body if isinstance(node, (ast.FunctionDef, ast.ClassDef))}
     for cell in assignment.cells:
         assert callable(getattr(recorders, cell.recorder)), cell.grade_id
-        assert cell.function.isidentifier()
+        assert cell.function in asked, (cell.grade_id, cell.function, sorted(asked))
 
 
 def _declare(**changes) -> Assignment:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import nbformat
@@ -94,6 +95,12 @@ class LateFile:
     unless_passed: tuple[str, ...] = ()
     note_staged: str = ""
     note_withheld: str = ""
+
+
+def judged_cell(judges, grade_id: str, question: str, function: str, recorder: str, run: str | None = None,
+                **options) -> GradedCell:
+    """A :class:`GradedCell` whose judge is the function named ``grade_id`` of the ``judges`` module."""
+    return GradedCell(grade_id, question, function, recorder, getattr(judges, grade_id), run, **options)
 
 
 def cases_only(cases: dict) -> dict[str, bytes]:
@@ -209,7 +216,7 @@ class Assignment:
                 return cell
         raise KeyError(f"{self.id} has no graded cell {grade_id!r}")
 
-    @property
+    @cached_property
     def judges(self) -> dict[str, Callable]:
         """grade id -> judge."""
         return {cell.grade_id: cell.judge for cell in self.cells}
@@ -226,10 +233,14 @@ class Assignment:
                           for c in self.cells}}
 
     def cell_points(self) -> dict[str, float]:
-        """grade id -> points of every autograded cell, read from the instructor notebook."""
+        """grade id -> points of every autograded cell, read from the instructor notebook (once)."""
+        return dict(self._cell_points)
+
+    @cached_property
+    def _cell_points(self) -> tuple[tuple[str, float], ...]:
         nb = nbformat.read(self.source, as_version=4)
-        return {c.metadata["nbgrader"]["grade_id"]: float(c.metadata["nbgrader"]["points"])
-                for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade") and c.cell_type == "code"}
+        return tuple((c.metadata["nbgrader"]["grade_id"], float(c.metadata["nbgrader"]["points"]))
+                     for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade") and c.cell_type == "code")
 
     # -- submissions made from the reference ------------------------------------------------
 

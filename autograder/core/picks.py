@@ -81,11 +81,11 @@ def replayed_picks(picks: list, evidence, name: str = "execute_pick") -> list[Pi
         if not isinstance(trace, dict) or not isinstance(trace.get("checkpoints"), list) \
                 or len(trace["checkpoints"]) != 1:
             raise Fail(f"{name} was not run once: the evidence is inconsistent")
-        model = scene(case)[0]
+        model, start = scene(case)
         rep = replay(case, trace, {0: int(round(HOLD_S / model.opt.timestep))})
         returned = value_of(rep.calls[0], name)
         ids = scene_ids(rep.model)
-        start_z = float(scene(case)[1].xpos[ids.object_body, 2])
+        start_z = float(start.xpos[ids.object_body, 2])
         hold = rep.object_z[rep.student_steps:]
         outcomes.append(PickOutcome(
             returned=returned, start_z=start_z, end_z=float(rep.snapshots[0].xpos[ids.object_body, 2]),

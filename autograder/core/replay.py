@@ -31,7 +31,6 @@ class Replay:
         snapshots: one MjData per checkpoint (after mj_forward), in order: the state right after that
             student call, before any grader phase that follows it.
         calls: the call record of each checkpoint.
-        extras: the other fields of each checkpoint.
         object_z: (n_steps,) object height after each step (student and grader steps alike), m.
         finger_table_steps: steps in which a finger pad touched the table.
         grip_peak: N, the largest force either finger's actuator made in any step.
@@ -42,7 +41,6 @@ class Replay:
     model: mujoco.MjModel
     snapshots: list
     calls: list
-    extras: list
     object_z: np.ndarray
     finger_table_steps: int
     grip_peak: float = 0.0
@@ -113,7 +111,7 @@ def replay(case: dict, trace, waits: Mapping[int, int] | None = None) -> Replay:
     if not np.all(np.isfinite(ctrl)):
         raise Fail("the recorded commands are not all finite numbers: the evidence is inconsistent")
     stepper = _Stepper(model, data)
-    snapshots, calls, extras, waited = [], [], [], {}
+    snapshots, calls, waited = [], [], {}
     checkpoints = trace["checkpoints"]
     if not isinstance(checkpoints, list) or any(not isinstance(cp, dict) for cp in checkpoints):
         raise Fail("the recorded checkpoints are unreadable: the evidence is inconsistent")
@@ -137,7 +135,6 @@ def replay(case: dict, trace, waits: Mapping[int, int] | None = None) -> Replay:
             )
         snapshots.append(_snapshot(model, data))
         calls.append(cp.get("call"))
-        extras.append({k: v for k, v in cp.items() if k not in {"steps", "state", "call"}})
         if waits.get(index):
             if not np.all(np.isfinite(left)):
                 raise Fail("the commands left in ctrl are not finite numbers")
@@ -148,7 +145,7 @@ def replay(case: dict, trace, waits: Mapping[int, int] | None = None) -> Replay:
     if step != len(ctrl):
         raise Fail("commands were logged after the last call: the evidence is inconsistent")
     grip_peak = float(np.abs(np.array(stepper.grip)).max()) if stepper.grip else 0.0
-    return Replay(model, snapshots, calls, extras, np.array(stepper.object_z, dtype=float), stepper.touching,
+    return Replay(model, snapshots, calls, np.array(stepper.object_z, dtype=float), stepper.touching,
                   grip_peak, waited, step)
 
 

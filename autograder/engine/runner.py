@@ -50,7 +50,7 @@ class RunResult:
         notebook: the executed notebook, outputs included.
         judged: grade_id -> Verdict of the cells judged during the run (to decide what to stage).
         notes: what the student's feedback says about the run (e.g. which controller a pick was given).
-        staged: the late files that were staged into the sandbox.
+        staged: name -> content of each late file that was staged into the sandbox.
     """
 
     status: str
@@ -59,7 +59,7 @@ class RunResult:
     notebook: nbformat.NotebookNode | None = None
     judged: dict = field(default_factory=dict)
     notes: tuple[str, ...] = ()
-    staged: tuple[str, ...] = ()
+    staged: dict = field(default_factory=dict)
 
 
 KERNEL_SIDE = ("core/recording.py", "core/kernel.py")  # of the autograder package: all the kernel may import
@@ -149,6 +149,7 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
     graded_set = set(graded)
     stages = {c.grade_id: c.stage for c in assignment.cells}
     decided: dict[str, bool] = {}  # late file -> staged or withheld
+    staged: dict[str, bytes] = {}
     judged: dict[str, Verdict] = {}
     notes: list[str] = []
     with tempfile.TemporaryDirectory(prefix="grasplab-run-") as tmp:
@@ -180,7 +181,8 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
                     late = assignment.late_files[name]
                     decided[name] = not (late.unless_passed and all(passed(g) for g in late.unless_passed))
                     if decided[name]:
-                        (box / name).write_bytes(late.make(cases))
+                        staged[name] = late.make(cases)
+                        (box / name).write_bytes(staged[name])
                     note = late.note_staged if decided[name] else late.note_withheld
                     if note:
                         notes.append(note)
@@ -260,6 +262,5 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         for index in sorted(client.cut_cells):  # said once per cell, after the cell's kept outputs
             client.nb.cells[index].setdefault("outputs", []).append(
                 nbformat.v4.new_output("stream", name="stdout", text=notice))
-        return RunResult(status, message, sealed, client.nb, judged, tuple(notes),
-                         tuple(name for name, staged in decided.items() if staged))
+        return RunResult(status, message, sealed, client.nb, judged, tuple(notes), staged)
 

@@ -60,7 +60,7 @@ def grade_notebook(assignment: Assignment, student: str, submission: nbformat.No
     with picks.session():
         verdicts = {gid: run.judged.get(gid) or judge(gid, cases, run.evidence[gid], assignment.judges)
                     if gid in run.evidence else Verdict(gid, False, missing) for gid in built.graded}
-    verdicts = withhold_quotes(verdicts, [assignment.late_files[name].make(cases) for name in run.staged])
+    verdicts = withhold_quotes(verdicts, list(run.staged.values()))
     notes = (*built.notes, *run.notes)
     return summarize(assignment, student, run.status, run.message, verdicts, notes), run.notebook
 

@@ -12,7 +12,7 @@ from pathlib import Path
 from autograder.assignments.lab07_01 import judges, mutants
 from autograder.assignments.lab07_01.cases import make_cases
 from autograder.assignments.lab07_01.recorders import CONTROLLER_FILE
-from autograder.core.assignment import Assignment, Criterion, GradedCell, LateFile
+from autograder.core.assignment import Assignment, Criterion, GradedCell, LateFile, judged_cell
 
 HERE = Path(__file__).resolve().parent
 
@@ -25,8 +25,8 @@ def controller_source(cases: dict | None = None) -> bytes:
     return (header + ast.get_source_segment(module, node) + "\n").encode()
 
 
-def _cell(grade_id: str, question: str, function: str, recorder: str, run: str | None = None, **kw) -> GradedCell:
-    return GradedCell(grade_id, question, function, recorder, getattr(judges, grade_id), run, **kw)
+def _cell(*args, **options) -> GradedCell:
+    return judged_cell(judges, *args, **options)
 
 
 _PICK = {"stage": (CONTROLLER_FILE,), "extra": ("GripperController",)}

@@ -18,7 +18,7 @@ from autograder.assignments.lab07_01_extensions import judges, mutants
 from autograder.assignments.lab07_01_extensions.cases import grasp_dict, make_cases
 from autograder.assignments.lab07_01_extensions.oracles import perception, synthesis
 from autograder.assignments.lab07_01_extensions.recorders import CONTROLLER_FILE, PERCEPTION_FILE, RANKING_FILE
-from autograder.core.assignment import Assignment, Criterion, GradedCell, LateFile
+from autograder.core.assignment import Assignment, Criterion, GradedCell, LateFile, judged_cell
 from autograder.core.recording import get_state, variant_from
 
 
@@ -52,8 +52,8 @@ def kernel_inputs(cases: dict) -> dict[str, bytes]:
     return {"cases.json": json.dumps(handed).encode(), PERCEPTION_FILE: images.getvalue()}
 
 
-def _cell(grade_id: str, question: str, function: str, recorder: str, run: str | None = None, **kw) -> GradedCell:
-    return GradedCell(grade_id, question, function, recorder, getattr(judges, grade_id), run, **kw)
+def _cell(*args, **options) -> GradedCell:
+    return judged_cell(judges, *args, **options)
 
 
 ASSIGNMENT = Assignment(
