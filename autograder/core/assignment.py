@@ -229,7 +229,8 @@ class Assignment:
     def plan(self) -> dict:
         """What the kernel records for each graded cell (``plan.json`` in the sandbox)."""
         return {"recorders": self.recorders,
-                "cells": {c.grade_id: {"recorder": c.recorder, "run": c.run or c.grade_id, "options": dict(c.options)}
+                "cells": {c.grade_id: {"recorder": c.recorder, "run": c.run or c.grade_id, "options": dict(c.options),
+                                       "function": c.function, "extra": list(c.extra)}
                           for c in self.cells}}
 
     def cell_points(self) -> dict[str, float]:

@@ -1,40 +1,202 @@
-"""The one function a graded cell calls inside the sandboxed kernel.
+"""The one function a graded cell calls inside the sandboxed kernel, and how its record leaves the kernel.
 
-An assembled graded cell is the single line ``record(grade_id, student_function)``. What to
+An assembled graded cell is the single line ``record(grade_id, student_function, ...)``. What to
 record is data the trusted side wrote into the harness folder (``plan.json``): for each graded
 cell, the recorder of the assignment's ``recorders`` module, the run it belongs to (cells that
-share a run record it once), and its options. The evidence goes to
-``$GRASPLAB_EVIDENCE_DIR/<grade_id>.json``, which the runner reads and keeps as soon as the cell
-ends.
+share a run record it once), and its options.
+
+A graded call is kept apart from the rest of the student's notebook:
+
+1. :func:`record` forks. The child is a copy of the kernel with one thread: threads that earlier
+   cells started do not exist in it, and no IPython hook runs in it (it never runs a cell).
+2. The child makes itself non-dumpable, so no other process of the sandbox can trace it or
+   write its memory.
+3. It loads the recording code afresh from the read-only harness folder, so names that earlier
+   cells rebound (the recorders, the call wrapper, this module) are not the ones it uses, and it
+   takes the student's functions by their names in the notebook's namespace.
+4. It records, then stops every other process of the sandbox (``SIGSTOP``), and only then sends
+   its record to the grader over the unix socket ``$GRASPLAB_CHANNEL``. The grader accepts a
+   record only from a process it sees alone awake in the sandbox, and only while the cell that
+   asked for it runs (see :mod:`autograder.engine.channel`). Nothing is left in a file.
+5. It wakes the others and exits; the kernel goes on with the next cell.
 """
 
 from __future__ import annotations
 
+import ctypes
 import importlib
+import io
 import json
 import os
+import signal
+import socket
+import struct
+import sys
+import time
+import types
 from pathlib import Path
 
 from autograder.core.recording import Inputs
 
-_DONE: dict[str, dict] = {}
+_DONE: set[str] = set()  # runs this kernel has recorded (a cell sharing a run records nothing more)
+# Taken when the kernel starts (sitecustomize imports this module before any student code).
+_FORK, _EXIT, _KILL, _WAIT = os.fork, os._exit, os.kill, os.waitpid
+PR_SET_DUMPABLE = 4
+STOP_WAIT_S = 5.0
+ACK_WAIT_S = 60.0
 
 
-def run_recorder(plan: dict, grade_id: str, fn, inputs: Inputs, done: dict[str, dict], *extra) -> dict:
+def run_recorder(plan: dict, grade_id: str, fn, inputs: Inputs, done: dict[str, dict], *extra,
+                 recorders: types.ModuleType | None = None) -> dict:
     """The evidence of ``grade_id`` for the student's ``fn`` (and ``extra`` names), recorded once per run into
-    ``done``."""
+    ``done`` (with the assignment's ``recorders`` module, imported by name unless given)."""
     cell = plan["cells"][grade_id]
     run = cell.get("run") or grade_id
     if run not in done:
-        recorders = importlib.import_module(plan["recorders"])
+        recorders = recorders or importlib.import_module(plan["recorders"])
         done[run] = getattr(recorders, cell["recorder"])(fn, inputs, *extra, **cell.get("options", {}))
     return done[run]
 
 
+def fresh_recorders(harness: Path, name: str) -> types.ModuleType:
+    """The assignment's recorders module ``name``, and the recording code it imports, loaded anew from ``harness``.
+
+    The new modules replace the old ones in ``sys.modules`` (of the child process only), so that
+    what an earlier cell patched in the old ones is not used.
+    """
+    for module in ("autograder.core.recording", name):
+        path = harness.joinpath(*module.split(".")).with_suffix(".py")
+        fresh = types.ModuleType(module)
+        fresh.__file__ = str(path)
+        sys.modules[module] = fresh
+        exec(compile(path.read_bytes(), str(path), "exec"), fresh.__dict__)  # the grader's staged code
+    return sys.modules[name]
+
+
+def _others(in_namespace: bool) -> list[int]:
+    """The pids to stop: in the sandbox's pid namespace every process but its init and this one; without
+    one (an unsandboxed run) the kernel and its other descendants."""
+    me = os.getpid()
+    pids = [int(p) for p in os.listdir("/proc") if p.isdigit()]
+    if in_namespace:
+        return [p for p in pids if p not in (1, me)]
+    parents = {}
+    for pid in pids:
+        try:
+            parents[pid] = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+    family, grew = {os.getppid()}, True
+    while grew:
+        more = {p for p, parent in parents.items() if parent in family} - family
+        family |= more
+        grew = bool(more)
+    return sorted(family - {me})
+
+
+def _stopped(pid: int) -> bool:
+    try:
+        tasks = os.listdir(f"/proc/{pid}/task")
+    except OSError:
+        return True  # gone
+    for tid in tasks:
+        try:
+            state = Path(f"/proc/{pid}/task/{tid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except (OSError, IndexError):
+            continue
+        if state not in ("T", "t", "Z", "X"):
+            return False
+    return True
+
+
+def _stop_others(in_namespace: bool) -> list[int]:
+    """SIGSTOP every other process (see :func:`_others`) and wait until each is stopped; the pids stopped."""
+    stopped: set[int] = set()
+    deadline = time.monotonic() + STOP_WAIT_S
+    while time.monotonic() < deadline:
+        pids = set(_others(in_namespace))
+        for pid in pids - stopped:
+            try:
+                _KILL(pid, signal.SIGSTOP)
+            except OSError:
+                pass
+        stopped |= pids
+        if all(_stopped(p) for p in pids) and set(_others(in_namespace)) <= stopped:
+            break
+        time.sleep(0.002)
+    return sorted(stopped)
+
+
+def _send(channel: str, frame: bytes) -> bool:
+    """Send one record to the grader; whether it was accepted."""
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+        sock.settimeout(ACK_WAIT_S)
+        sock.connect(channel)
+        sock.sendall(struct.pack("!Q", len(frame)) + frame)
+        return sock.recv(2) == b"ok"
+
+
+def _nondumpable() -> None:
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_DUMPABLE, 0, 0, 0, 0)
+    except (OSError, AttributeError):
+        pass  # not Linux: nothing else is protected there either
+
+
+def _student_names(cell: dict, fn, extra: tuple, caller: dict) -> tuple:
+    """The student's function and extra names as the notebook's namespace holds them now."""
+    fn = caller.get(cell["function"], fn) if cell.get("function") else fn
+    names = cell.get("extra") or []
+    if len(names) == len(extra):
+        extra = tuple(caller.get(name) for name in names)
+    return fn, extra
+
+
+def _child(grade_id: str, fn, extra: tuple, caller: dict) -> None:
+    """The graded call, in the forked child: record, stop the others, hand the record over, wake them."""
+    stopped: list[int] = []
+    try:
+        _nondumpable()
+        sys.stdout = sys.stderr = io.StringIO()  # the kernel's streams belong to threads the child has not
+        base = Path(os.environ["GRASPLAB_HARNESS_DIR"])
+        plan = json.loads((base / "plan.json").read_text(encoding="utf-8"))
+        cell = plan["cells"][grade_id]
+        recorders = fresh_recorders(base, plan["recorders"])
+        inputs = sys.modules["autograder.core.recording"].Inputs.from_folder(base)
+        fn, extra = _student_names(cell, fn, extra, caller)
+        evidence = run_recorder(plan, grade_id, fn, inputs, {}, *extra, recorders=recorders)
+        frame = json.dumps({"run": cell.get("run") or grade_id, "evidence": evidence}).encode("utf-8")
+        stopped = _stop_others(os.environ.get("GRASPLAB_PID_NAMESPACE") == "1")
+        _send(os.environ["GRASPLAB_CHANNEL"], frame)
+    except BaseException:  # noqa: BLE001 - nothing of the child may reach the kernel; no record means 0
+        pass
+    finally:
+        for pid in stopped:
+            try:
+                _KILL(pid, signal.SIGCONT)
+            except OSError:
+                pass
+        _EXIT(0)
+
+
 def record(grade_id: str, fn, *extra) -> None:
-    """Record the evidence of one graded cell, from the plan and inputs in ``$GRASPLAB_HARNESS_DIR``."""
-    base = Path(os.environ["GRASPLAB_HARNESS_DIR"])
-    plan = json.loads((base / "plan.json").read_text(encoding="utf-8"))
-    evidence = run_recorder(plan, grade_id, fn, Inputs.from_folder(base), _DONE, *extra)
-    out = Path(os.environ["GRASPLAB_EVIDENCE_DIR"]) / f"{grade_id}.json"
-    out.write_text(json.dumps(evidence), encoding="utf-8")
+    """Record the evidence of one graded cell in a forked child, which hands it to the grader (see above)."""
+    plan = json.loads((Path(os.environ["GRASPLAB_HARNESS_DIR"]) / "plan.json").read_text(encoding="utf-8"))
+    run = plan["cells"][grade_id].get("run") or grade_id
+    if run in _DONE:
+        return
+    _DONE.add(run)
+    caller = sys._getframe(1).f_globals
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = _FORK()
+    if pid == 0:
+        _child(grade_id, fn, extra, caller)
+    while True:
+        try:
+            _WAIT(pid, 0)
+            return
+        except InterruptedError:
+            continue
+        except ChildProcessError:
+            return

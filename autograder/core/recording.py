@@ -83,8 +83,14 @@ def call(fn, *args, **kwargs) -> dict:
         return {"ok": False, "error": f"{type(exc).__name__}: {exc}"[:500]}
 
 
-_REAL = {"set": mujoco.set_mjcb_control, "get": mujoco.get_mjcb_control, "step2": mujoco.mj_step2}
-_ACTIVE: list[Recorder] = []  # the recorders now logging, innermost last
+# MuJoCo's own functions, from the modules that define them: a copy of this module loaded after the hooks
+# are in place (a graded call loads the recording code afresh) must not take the hooks for them.
+_REAL = {"set": getattr(mujoco, "_callbacks", mujoco).set_mjcb_control,
+         "get": getattr(mujoco, "_callbacks", mujoco).get_mjcb_control,
+         "step2": getattr(mujoco, "_functions", mujoco).mj_step2}
+# The recorders now logging, innermost last. Kept on the mujoco module, so that a hook a student took
+# by name (``from mujoco import mj_step2``) before the recording code was loaded afresh logs too.
+_ACTIVE: list[Recorder] = mujoco.__dict__.setdefault("_grasplab_recorders", [])
 
 
 class Recorder:

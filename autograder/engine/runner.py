@@ -3,8 +3,9 @@
 Before the kernel starts, the harness folder (read-only inside the sandbox) receives the
 recording code (:func:`stage_harness`), the plan of the graded cells and the kernel inputs that
 the trusted side computed. The grader then drives the kernel cell by cell. Right after each
-graded cell it reads that cell's evidence file and keeps it ("seals" it), so nothing the
-student's code does later can change it. Late files (such as the course's controller that the
+graded cell runs, it accepts that cell's record over the sandbox's channel
+(:mod:`autograder.engine.channel`) from the kernel's forked recording child, and keeps it ("seals"
+it), so nothing the student's code does later can change it. Late files (such as the course's controller that the
 pick tests hand to the student's pick) are staged only when the first cell that needs them
 starts, after the evidence of the cells before it is sealed.
 """
@@ -14,7 +15,6 @@ from __future__ import annotations
 import json
 import logging
 import os
-import stat
 import subprocess
 import tempfile
 import threading
@@ -32,9 +32,9 @@ from nbclient.util import ensure_async, run_sync
 import autograder
 from autograder.core.assignment import Assignment
 from autograder.core.verdict import Verdict, judge
+from autograder.engine.channel import Channel
 from autograder.engine.sandbox import Cgroup, Limits, kernel_argv, write_kernelspec
 
-MAX_EVIDENCE_BYTES = 64 * 2**20
 # A kernel stopped mid-cell leaves nbclient's output poller pending; asyncio would log that as an error.
 logging.getLogger("asyncio").setLevel(logging.CRITICAL)
 
@@ -64,7 +64,8 @@ class RunResult:
 
 KERNEL_SIDE = ("core/recording.py", "core/kernel.py")  # of the autograder package: all the kernel may import
 # Run by Python at start-up (the harness folder is first on the kernel's path), before any student code.
-STEP_HOOKS = "from autograder.core.recording import install_step_hooks\n\ninstall_step_hooks()\n"
+STEP_HOOKS = ("import autograder.core.kernel  # noqa: F401 - takes os.fork and kill before student code can\n"
+              "from autograder.core.recording import install_step_hooks\n\ninstall_step_hooks()\n")
 
 
 def stage_harness(assignment: Assignment, box: Path, cases: dict) -> None:
@@ -117,28 +118,6 @@ class _Client(NotebookClient):
         return super().output(outs, msg, display_id, cell_index)
 
 
-def read_evidence(path: Path) -> dict | None:
-    """The evidence a kernel wrote at ``path``, or None if it is missing, unreadable or not a plain file.
-
-    The file is the student's to write, so it is opened without following symlinks and without
-    blocking (a FIFO or a link to a host file is refused), and its size and nesting are bounded.
-    """
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
-    except OSError:
-        return None
-    with os.fdopen(fd, "rb") as handle:
-        info = os.fstat(handle.fileno())
-        if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_EVIDENCE_BYTES:
-            return None
-        raw = handle.read(MAX_EVIDENCE_BYTES + 1)
-    try:
-        value = json.loads(raw.decode("utf-8"))
-    except (ValueError, RecursionError):
-        return None
-    return value if isinstance(value, dict) else None
-
-
 def _gid(cell) -> str | None:
     return cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
 
@@ -154,16 +133,17 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
     notes: list[str] = []
     with tempfile.TemporaryDirectory(prefix="grasplab-run-") as tmp:
         tmp_path = Path(tmp)
-        work, box, evidence_dir, runtime = (tmp_path / n for n in ("work", "harness", "evidence", "runtime"))
-        for d in (work, box, evidence_dir, runtime):
+        work, box, channel_dir, runtime = (tmp_path / n for n in ("work", "harness", "channel", "runtime"))
+        for d in (work, box, channel_dir, runtime):
             d.mkdir()
-        # The kernel runs as another user: it may pass through the run folder and write in two of its folders.
+        # The kernel runs as another user: it may pass through the run folder and the channel's, and write in `work`.
         os.chmod(tmp_path, 0o711)
         os.chmod(work, 0o777)
-        os.chmod(evidence_dir, 0o777)
+        os.chmod(channel_dir, 0o711)
         stage_harness(assignment, box, cases)
+        channel = Channel(channel_dir / "records", sandboxed=sandboxed)
         cgroup = Cgroup(limits) if sandboxed else None
-        argv = kernel_argv(work=work, harness=box, evidence=evidence_dir, limits=limits, sandboxed=sandboxed,
+        argv = kernel_argv(work=work, harness=box, channel=channel.path, limits=limits, sandboxed=sandboxed,
                            cgroup=cgroup, mounts=tmp_path / "mounts")
         # The connection file and the kernel's ipc sockets live in `work`, which the sandbox binds.
         name = write_kernelspec(tmp_path / "kernels", argv)
@@ -174,8 +154,15 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         sealed: dict[str, dict] = {}
         state = {"timed_out": False}
 
+        runs = {c.grade_id: c.run or c.grade_id for c in assignment.cells}
+
         def on_cell_start(cell, cell_index, **_):
             state["cell"] = _gid(cell) or f"number {cell_index}"
+            process = getattr(km.provisioner, "process", None) if km.provisioner else None
+            if process is not None:
+                channel.attach(process.pid)
+            if _gid(cell) in graded_set:
+                channel.open({runs[_gid(cell)]})
             for name in stages.get(_gid(cell), ()):
                 if name not in decided:
                     late = assignment.late_files[name]
@@ -195,13 +182,10 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
             return judged[gid].passed
 
         def on_cell_executed(cell, cell_index, execute_reply=None, **_):
+            channel.close()
             gid = _gid(cell)
-            if gid in graded_set and gid not in sealed:
-                path = evidence_dir / f"{gid}.json"
-                evidence = read_evidence(path)
-                if evidence is not None:
-                    sealed[gid] = evidence
-                path.unlink(missing_ok=True)
+            if gid in graded_set and gid not in sealed and runs[gid] in channel.sealed:
+                sealed[gid] = channel.sealed[runs[gid]]
 
         client = _Client(nb, km=km, timeout=limits.cell_timeout_s, allow_errors=True, output_budget=limits.output_bytes,
                          on_cell_start=on_cell_start, on_cell_executed=on_cell_executed,
@@ -258,6 +242,7 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
                 pass
         if cgroup is not None:
             cgroup.remove()
+        channel.__exit__(None, None, None)
         notice = "[output cut off: the notebook printed too much]\n"
         for index in sorted(client.cut_cells):  # said once per cell, after the cell's kept outputs
             client.nb.cells[index].setdefault("outputs", []).append(

@@ -142,7 +142,7 @@ def _drops_privileges() -> bool:
     return os.geteuid() == 0
 
 
-def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sandboxed: bool,
+def kernel_argv(*, work: Path, harness: Path, channel: Path, limits: Limits, sandboxed: bool,
                 cgroup: Cgroup | None, mounts: Path | None = None) -> list[str]:
     """The argv of the kernelspec: cgroup, privilege drop, rlimits, bubblewrap, ipykernel.
 
@@ -155,7 +155,7 @@ def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sa
     """
     env = {
         "HOME": "/tmp", "MPLCONFIGDIR": "/tmp/matplotlib", "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa",
-        "PYTHONPATH": str(harness), "GRASPLAB_HARNESS_DIR": str(harness), "GRASPLAB_EVIDENCE_DIR": str(evidence),
+        "PYTHONPATH": str(harness), "GRASPLAB_HARNESS_DIR": str(harness), "GRASPLAB_CHANNEL": str(channel),
         "PYTHONDONTWRITEBYTECODE": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
         "PATH": f"{Path(sys.executable).parent}:/usr/local/bin:/usr/bin:/bin", "LANG": "C.UTF-8",
         "GRASPLAB_RENDERING": "off",  # graded runs draw nothing; feedback shows the frames the student handed in
@@ -187,8 +187,8 @@ def kernel_argv(*, work: Path, harness: Path, evidence: Path, limits: Limits, sa
                "--symlink", "usr/bin", "/bin", "--symlink", "usr/lib", "/lib", "--symlink", "usr/lib64", "/lib64",
                "--symlink", "usr/sbin", "/sbin", "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp", *binds,
                "--bind", str(work), str(work), "--ro-bind", str(harness), str(harness),
-               "--bind", str(evidence), str(evidence), "--chdir", str(work)]
-    for key, value in env.items():
+               "--ro-bind", str(channel.parent), str(channel.parent), "--chdir", str(work)]
+    for key, value in {**env, "GRASPLAB_PID_NAMESPACE": "1"}.items():  # the records' sender stops all but pid 1
         sandbox += ["--setenv", key, value]
     user = (["setpriv", f"--reuid={NOBODY}", f"--regid={NOBODY}", "--clear-groups", "--"] if drop else [])
     inner = ["env", "-i", *user, *rlimits, *sandbox, *kernel]

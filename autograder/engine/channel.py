@@ -1,0 +1,205 @@
+"""The one way a record leaves the sandbox: a unix socket, read by the grader while the graded cell runs.
+
+A graded call records in a forked child of the kernel (see :mod:`autograder.core.kernel`), which
+stops every other process of the sandbox before it connects. The grader accepts a record only
+
+- while a cell of that record's run executes (the *window* the runner opens at the cell's start
+  and closes when the cell ends),
+- from a process of this sandbox that is, at that moment, the only one awake in it (every thread
+  of every other process stopped or gone),
+- once per run: the first record accepted seals the run, and nothing later replaces it.
+
+A thread, an IPython hook or a process of an earlier cell that writes a record while the kernel
+is awake is therefore refused; nothing is read from a file.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import struct
+import threading
+from pathlib import Path
+
+MAX_RECORD_BYTES = 64 * 2**20
+READ_TIMEOUT_S = 60.0
+
+
+def _stat(pid: int) -> tuple[str, int] | None:
+    """(state, parent pid) of ``pid``, or None if it is gone."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return fields[0], int(fields[1])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def descendants(root: int) -> set[int]:
+    """Every living process below ``root`` (not ``root`` itself)."""
+    parents = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            info = _stat(int(entry))
+            if info is not None:
+                parents[int(entry)] = info[1]
+    family: set[int] = set()
+    frontier = {root}
+    while frontier:
+        frontier = {p for p, parent in parents.items() if parent in frontier} - family
+        family |= frontier
+    return family
+
+
+def asleep(pid: int) -> bool:
+    """Whether every thread of ``pid`` is stopped, traced, a zombie or gone."""
+    try:
+        tasks = os.listdir(f"/proc/{pid}/task")
+    except OSError:
+        return True
+    for tid in tasks:
+        try:
+            state = Path(f"/proc/{pid}/task/{tid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except (OSError, IndexError):
+            continue
+        if state not in ("T", "t", "Z", "X"):
+            return False
+    return True
+
+
+def _peer_pid(conn: socket.socket) -> int:
+    return struct.unpack("3i", conn.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i")))[0]
+
+
+def _read_exact(conn: socket.socket, n: int) -> bytes:
+    chunks, got = [], 0
+    while got < n:
+        chunk = conn.recv(min(n - got, 2**20))
+        if not chunk:
+            raise ConnectionError("the record was cut short")
+        chunks.append(chunk)
+        got += len(chunk)
+    return b"".join(chunks)
+
+
+class Channel:
+    """The listening socket of one sandbox run, and the records it accepted.
+
+    Args:
+        path: where the socket is made (a folder the sandbox sees, read-only).
+        sandboxed: whether the kernel runs in bubblewrap (whose own two processes are not the student's).
+
+    Use :meth:`attach` once the kernel has started, :meth:`open` and :meth:`close` around each graded
+    cell, and read :attr:`sealed` (run -> evidence).
+    """
+
+    def __init__(self, path: Path, *, sandboxed: bool) -> None:
+        self.path, self.sandboxed = path, sandboxed
+        self.sealed: dict[str, dict] = {}
+        self.refused: list[str] = []  # why records were refused, for debugging the course
+        self._root: int | None = None
+        self._window: frozenset[str] = frozenset()
+        self._lock = threading.Lock()
+        self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self._sock.bind(str(path))
+        os.chmod(path, 0o777)  # the sandbox's user connects
+        self._sock.listen(8)
+        self._sock.settimeout(0.2)
+        self._running = True
+        self._thread = threading.Thread(target=self._serve, daemon=True)
+        self._thread.start()
+
+    def __enter__(self) -> Channel:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._running = False
+        self._thread.join(5)
+        self._sock.close()
+
+    def attach(self, root_pid: int) -> None:
+        """The host pid of the process the kernel was started as (bubblewrap's, or the kernel's own)."""
+        self._root = root_pid
+
+    def open(self, runs: set[str]) -> None:
+        """Accept records of ``runs`` (not yet sealed) until :meth:`close`."""
+        with self._lock:
+            self._window = frozenset(runs)
+
+    def close(self) -> None:
+        """Accept no record until the next :meth:`open`."""
+        with self._lock:
+            self._window = frozenset()
+
+    def _sandbox(self) -> set[int]:
+        """The processes of the sandbox that run student code."""
+        if self._root is None:
+            return set()
+        below = descendants(self._root)
+        if not self.sandboxed:
+            return below | {self._root}  # the root is the kernel itself
+        # bubblewrap's process and its init (the root's children that are bubblewrap) run no student code.
+        inits = {p for p in below if _stat(p) and _stat(p)[1] == self._root and _is_bwrap(p)}
+        return below - inits
+
+    def _authentic(self, peer: int) -> str:
+        """'' if ``peer`` may hand in a record now, else why not."""
+        processes = self._sandbox()
+        if peer not in processes:
+            return f"process {peer} is not one of the sandbox's"
+        awake = [p for p in processes - {peer} if not asleep(p)]
+        return f"processes {sorted(awake)} were awake" if awake else ""
+
+    def _serve(self) -> None:
+        while self._running:
+            try:
+                conn, _ = self._sock.accept()
+            except OSError:
+                continue
+            with conn:
+                try:
+                    self._receive(conn)
+                except (OSError, ConnectionError, ValueError, RecursionError) as exc:
+                    self.refused.append(f"{type(exc).__name__}: {exc}")
+
+    def _receive(self, conn: socket.socket) -> None:
+        conn.settimeout(READ_TIMEOUT_S)
+        peer = _peer_pid(conn)
+        why = self._authentic(peer)  # before reading: the sender must be alone awake when it connects
+        (size,) = struct.unpack("!Q", _read_exact(conn, 8))
+        if size > MAX_RECORD_BYTES:
+            raise ValueError(f"a record of {size} bytes is over the limit")
+        frame = json.loads(_read_exact(conn, size).decode("utf-8"))
+        why = why or self._authentic(peer)
+        run = frame.get("run") if isinstance(frame, dict) else None
+        evidence = frame.get("evidence") if isinstance(frame, dict) else None
+        with self._lock:
+            if not why and run not in self._window:
+                why = f"no cell of run {run!r} was running"
+            if not why and run in self.sealed:
+                why = f"run {run!r} was sealed already"
+            if not why and not isinstance(evidence, dict):
+                why = "the record holds no evidence"
+            if why:
+                self.refused.append(why)
+                conn.sendall(b"no")
+                return
+            self.sealed[run] = evidence
+        conn.sendall(b"ok")
+        self.wake()
+
+    def wake(self) -> None:
+        """SIGCONT every process of the sandbox (the sender wakes them too; this is in case it died)."""
+        for pid in self._sandbox():
+            try:
+                os.kill(pid, signal.SIGCONT)
+            except OSError:
+                pass
+
+
+def _is_bwrap(pid: int) -> bool:
+    try:
+        return Path(os.readlink(f"/proc/{pid}/exe")).name == "bwrap"
+    except OSError:
+        return False
