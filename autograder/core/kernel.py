@@ -38,9 +38,7 @@ from pathlib import Path
 
 from autograder.core.recording import Inputs
 
-_DONE: set[str] = set()  # runs this kernel has recorded (a cell sharing a run records nothing more)
-# Taken when the kernel starts (sitecustomize imports this module before any student code).
-_FORK, _EXIT, _KILL, _WAIT = os.fork, os._exit, os.kill, os.waitpid
+_EXIT, _KILL = os._exit, os.kill
 PR_SET_DUMPABLE = 4
 STOP_WAIT_S = 5.0
 ACK_WAIT_S = 60.0
@@ -64,13 +62,8 @@ def fresh_recorders(harness: Path, name: str) -> types.ModuleType:
     The new modules replace the old ones in ``sys.modules`` (of the child process only), so that
     what an earlier cell patched in the old ones is not used.
     """
-    for module in ("autograder.core.recording", name):
-        path = harness.joinpath(*module.split(".")).with_suffix(".py")
-        fresh = types.ModuleType(module)
-        fresh.__file__ = str(path)
-        sys.modules[module] = fresh
-        exec(compile(path.read_bytes(), str(path), "exec"), fresh.__dict__)  # the grader's staged code
-    return sys.modules[name]
+    _LOAD(harness, "autograder.core.recording")
+    return _LOAD(harness, name)
 
 
 def _others(in_namespace: bool) -> list[int]:
@@ -179,24 +172,62 @@ def _child(grade_id: str, fn, extra: tuple, caller: dict) -> None:
         _EXIT(0)
 
 
-def record(grade_id: str, fn, *extra) -> None:
-    """Record the evidence of one graded cell in a forked child, which hands it to the grader (see above)."""
-    plan = json.loads((Path(os.environ["GRASPLAB_HARNESS_DIR"]) / "plan.json").read_text(encoding="utf-8"))
-    run = plan["cells"][grade_id].get("run") or grade_id
-    if run in _DONE:
-        return
-    _DONE.add(run)
-    caller = sys._getframe(1).f_globals
-    sys.stdout.flush()
-    sys.stderr.flush()
-    pid = _FORK()
-    if pid == 0:
-        _child(grade_id, fn, extra, caller)
-    while True:
-        try:
-            _WAIT(pid, 0)
+def _make_record(fork=os.fork, wait=os.waitpid, read=Path.read_text, loads=json.loads, getframe=sys._getframe,
+                 environ=os.environ, flush=(sys.stdout.flush, sys.stderr.flush), path_type=Path, name=__name__,
+                 leave=os._exit, fresh=None):
+    """:func:`record`, holding every name it uses from the moment the kernel started (before any student code).
+
+    Rebinding a name of this module, of ``os``, ``json`` or ``sys`` afterwards does not change what
+    it calls. In the child it runs :func:`_child` of a copy of this module loaded afresh.
+    """
+    done: set[str] = set()
+
+    def record(grade_id: str, fn, *extra) -> None:
+        """Record the evidence of one graded cell in a forked child, which hands it to the grader."""
+        base = environ["GRASPLAB_HARNESS_DIR"]
+        plan = loads(read(path_type(base) / "plan.json", encoding="utf-8"))
+        run = plan["cells"][grade_id].get("run") or grade_id
+        if run in done:
             return
-        except InterruptedError:
-            continue
-        except ChildProcessError:
-            return
+        done.add(run)
+        caller = getframe(1).f_globals
+        for flush_stream in flush:
+            try:
+                flush_stream()
+            except (OSError, ValueError):
+                pass
+        pid = fork()
+        if pid == 0:
+            try:
+                fresh(path_type(base), name)._child(grade_id, fn, extra, caller)
+            finally:
+                leave(0)  # the child never returns into the kernel's loop
+        while True:
+            try:
+                wait(pid, 0)
+                return
+            except InterruptedError:
+                continue
+            except ChildProcessError:
+                return
+
+    return record
+
+
+def _make_loader(module_type=types.ModuleType, modules=sys.modules, run=exec, build=compile,
+                 read=Path.read_bytes):
+    """A function that loads a staged module afresh from the harness folder, with what it uses taken now."""
+
+    def load(harness: Path, name: str) -> types.ModuleType:
+        path = harness.joinpath(*name.split(".")).with_suffix(".py")
+        fresh = module_type(name)
+        fresh.__file__ = str(path)
+        modules[name] = fresh
+        run(build(read(path), str(path), "exec"), fresh.__dict__)
+        return fresh
+
+    return load
+
+
+_LOAD = _make_loader()
+record = _make_record(fresh=_LOAD)

@@ -5,8 +5,8 @@ stops every other process of the sandbox before it connects. The grader accepts 
 
 - while a cell of that record's run executes (the *window* the runner opens at the cell's start
   and closes when the cell ends),
-- from a process of this sandbox that is, at that moment, the only one awake in it (every thread
-  of every other process stopped or gone),
+- from a process of this sandbox that has one thread and is, at that moment, the only one awake
+  in it (every thread of every other process stopped or gone),
 - once per run: the first record accepted seals the run, and nothing later replaces it.
 
 A thread, an IPython hook or a process of an earlier cell that writes a record while the kernel
@@ -148,6 +148,8 @@ class Channel:
         processes = self._sandbox()
         if peer not in processes:
             return f"process {peer} is not one of the sandbox's"
+        if _threads(peer) != 1:
+            return f"process {peer} has other threads"
         awake = [p for p in processes - {peer} if not asleep(p)]
         return f"processes {sorted(awake)} were awake" if awake else ""
 
@@ -196,6 +198,13 @@ class Channel:
                 os.kill(pid, signal.SIGCONT)
             except OSError:
                 pass
+
+
+def _threads(pid: int) -> int:
+    try:
+        return len(os.listdir(f"/proc/{pid}/task"))
+    except OSError:
+        return 0
 
 
 def _is_bwrap(pid: int) -> bool:
