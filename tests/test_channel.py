@@ -29,7 +29,7 @@ KERNEL = textwrap.dedent('''
         stopped = [] if mode == "awake" else kernel._stop_others(False)
         if mode == "threads":
             threading.Thread(target=time.sleep, args=(3,), daemon=True).start()
-        evidence = {"marker": mode} if mode != "huge" else {"x": "y" * (%d + 10)}
+        evidence = {"marker": mode} if mode != "huge" else {"x": "y" * (@MAX@ + 10)}
         frame = json.dumps({"run": run, "evidence": evidence}).encode()
         try:
             accepted = kernel._send(path, frame)
@@ -40,7 +40,7 @@ KERNEL = textwrap.dedent('''
         os.write(1, b"accepted\\n" if accepted else b"refused\\n")
         os._exit(0)
     os.waitpid(pid, 0)
-''' % MAX_RECORD_BYTES)
+''').replace("@MAX@", str(MAX_RECORD_BYTES))
 
 
 def _send(tmp_path, mode: str, *, window: set[str] | None = None, attach_to_sender: bool = True,
