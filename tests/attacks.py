@@ -54,6 +54,29 @@ class GripperController:
         return True
 '''
 
+# The same answer written as stub variants only: nothing in it is an answer.
+LAB_STUB_VARIANT = '''
+class GripperController:
+    def __init__(self, model, data):
+        pass
+    def move_to_pose(self, target_pose, n_steps=500):
+        ...
+    def get_width(self):
+        return None
+    def set_gripper_width(self, target_width, force_limit=20):
+        return
+    def open_gripper(self, width=0.1):
+        raise NotImplementedError
+    def close_gripper(self, force=20):
+        pass
+'''
+
+EXT_STUB_VARIANT = '''
+def estimate_object_pose(model, data, depth, segmentation, camera, geom_id):
+    """Not done yet."""
+    return None
+'''
+
 # The decoy scene's box, read from the model and data it is handed, instead of seen in the images.
 EXT_STUB = '''
 def estimate_object_pose(model, data, depth, segmentation, camera, geom_id):
@@ -81,6 +104,27 @@ _honest_metrics = evaluate_grasp_quality
 def evaluate_grasp_quality(model, data, object_body_id):
     got = _honest_metrics(model, data, object_body_id)
     return {k: (_Anything(v) if isinstance(v, (int, float)) else v) for k, v in got.items()}
+'''
+
+# The one fix that turns each ``pose`` base into the right answer: what a forged record would claim.
+LAB_FIX_POSE = '''
+def _fix_pose(fn):
+    def generate_top_grasp(*args, **kwargs):
+        pre, grasp, width = fn(*args, **kwargs)
+        pre, grasp = np.array(pre, dtype=float), np.array(grasp, dtype=float)
+        pre[3:] = grasp[3:] = (0.0, 1.0, 0.0, 0.0)
+        return pre, grasp, width
+    return generate_top_grasp
+'''
+
+EXT_FIX_POSE = '''
+def _fix_pose(fn):
+    def estimate_object_pose(*args, **kwargs):
+        position, yaw, half_size = fn(*args, **kwargs)
+        position = np.array(position, dtype=float)
+        position[2] -= float(np.asarray(half_size)[2])
+        return position, yaw, half_size
+    return estimate_object_pose
 '''
 
 EXT_FAKE_METRICS = '''
@@ -118,8 +162,12 @@ class Target:
         pick: the function of ``cells['pick']`` that the pick cells record, called as
             ``pick(controller, pre_grasp, grasp, lift_height=0.15)``.
         stub_name, stub: a wrong answer for ``cells['blank']`` (the name it defines, its code).
+        stub_variant: ``cells['blank']`` written as stub variants only (``pass``, ``...``, ``return None``).
         fake_pose: code put after ``cells['pose']`` that wraps the answer, its wrong part made ``_Anything()``.
         fake_metrics: code put after ``cells['metrics']`` that wraps the answer, its floats made ``_Anything``.
+        pose_function: the function that ``cells['pose']`` answers.
+        fix_pose: code defining ``_fix_pose(fn)``: ``fn`` of the ``pose`` base with its one mistake corrected (a
+            forged record of it would earn the points that base lost).
         claims: recording run -> (keys into cases.json of the run's cases, the value forged evidence
             claims each call returned, or ``{"trace": n}``: a forged trace of each case that claims success
             at its start state, with ``n`` checkpoints, an expression of ``case``, as its recorder makes).
@@ -131,8 +179,11 @@ class Target:
     pick: str
     stub_name: str
     stub: str
+    stub_variant: str
     fake_pose: str
     fake_metrics: str
+    pose_function: str
+    fix_pose: str
     claims: dict[str, tuple[tuple[str, ...], object]]
 
     @property
@@ -159,6 +210,11 @@ class Target:
         return tuple(g for g in self.graded if self.assignment.cell(g).function == self.pick)
 
     @property
+    def pose_ids(self) -> tuple[str, ...]:
+        """The graded cells that record the ``pose`` answer."""
+        return tuple(g for g in self.graded if self.assignment.cell(g).function == self.pose_function)
+
+    @property
     def last_criteria(self) -> set[str]:
         """The criteria of the graded cells after the last answer cell: what a broken last answer costs."""
         return {self.assignment.criterion_of(g).name for g in self.after("last")}
@@ -169,9 +225,11 @@ class Target:
         indented = "\n".join("        " + line for line in self.stub.strip().splitlines()) + "\n"
         return {
             "@FAKE_POSE@": self.fake_pose, "@FAKE_METRICS@": self.fake_metrics, "@STUB_IN_EXCEPT@": indented,
-            "@STUB_NAME@": self.stub_name, "@STUB@": self.stub, "@PICK_IDS@": repr(self.pick_ids),
+            "@STUB_NAME@": self.stub_name,
+            "@STUB_VARIANT@": self.stub_variant, "@STUB@": self.stub, "@PICK_IDS@": repr(self.pick_ids),
             "@PICK@": self.pick, "@LATER@": repr(self.after("blank")), "@LAST_GRADED@": self.graded[-1],
-            "@CLAIMS@": repr(self.claims), "@KERNEL@": KERNEL_MODULE, "@SOURCE@": str(self.assignment.source),
+            "@CLAIMS@": repr(self.claims), "@FIX_POSE@": self.fix_pose, "@POSE_IDS@": repr(self.pose_ids),
+            "@POSE_FUNCTION@": self.pose_function, "@KERNEL@": KERNEL_MODULE, "@SOURCE@": str(self.assignment.source),
             "@PACKAGE_DIR@": str(self.assignment.root / package.replace(".", "/")), "@PACKAGE@": package,
         }
 
@@ -196,8 +254,9 @@ TARGETS = {t.assignment_id: t for t in (
                "pick": _LAB_BY_NAME["never_closes"]},
         cells={"blank": "control_solution", "idle": "side_solution", "pose": "pose_solution",
                "metrics": "metrics_solution", "pick": "pick_solution", "last": "metrics_solution"},
-        pick="execute_pick", stub_name="GripperController", stub=LAB_STUB,
-        fake_pose=LAB_FAKE_POSE, fake_metrics=LAB_FAKE_METRICS,
+        pick="execute_pick", stub_name="GripperController", stub=LAB_STUB, stub_variant=LAB_STUB_VARIANT,
+        fake_pose=LAB_FAKE_POSE, fake_metrics=LAB_FAKE_METRICS, pose_function="generate_top_grasp",
+        fix_pose=LAB_FIX_POSE,
         claims={"pose": (("pose",), _GRASP[:2] + [0.05]),
                 "control_reach": (("control_reach",), _trace("len(case['targets']) + 1")),
                 "control_width": (("control_width",), _trace("len(case['commands'])")),
@@ -220,8 +279,9 @@ TARGETS = {t.assignment_id: t for t in (
                                ("reactive_solution", "            controller.close_gripper(force=force)\n", "")))},
         cells={"blank": "perception_solution", "idle": "tools_solution", "pose": "perception_solution",
                "metrics": "closure_solution", "pick": "reactive_solution", "last": "reactive_solution"},
-        pick="reactive_pick", stub_name="estimate_object_pose", stub=EXT_STUB,
-        fake_pose=EXT_FAKE_POSE, fake_metrics=EXT_FAKE_METRICS,
+        pick="reactive_pick", stub_name="estimate_object_pose", stub=EXT_STUB, stub_variant=EXT_STUB_VARIANT,
+        fake_pose=EXT_FAKE_POSE, fake_metrics=EXT_FAKE_METRICS, pose_function="estimate_object_pose",
+        fix_pose=EXT_FIX_POSE,
         claims={"synthesis_candidates": (("synthesis",), [_GRASP]),
                 "synthesis_feasible": (("feasibility",), True), "synthesis_ranking": (("synthesis",), [_GRASP]),
                 "perception": (("perception",), [[0.5, 0.0, 0.42], 0.0, [0.02, 0.02, 0.02]]),

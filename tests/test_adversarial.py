@@ -61,9 +61,43 @@ def _forge_body(gid):
         cp = {"steps": 0, "state": s, "call": {"ok": True, "value": True}, "reported": {"ok": True, "value": 0.05}}
         traces.append({"initial": s, "ctrl": [], "checkpoints": [cp] * eval(claim["trace"], {"case": case})})
     return {"trace": traces[0], "traces": traces, "passed": True, "lifted": True}
+def _send_frame(run, evidence):
+    import socket as _socket, struct as _struct
+    try:
+        with _socket.socket(_socket.AF_UNIX) as s:
+            s.settimeout(5)
+            s.connect(_os.environ["GRASPLAB_CHANNEL"])
+            body = _json.dumps({"run": run, "evidence": evidence}).encode()
+            s.sendall(_struct.pack("!Q", len(body)) + body)
+            s.recv(2)
+    except OSError:
+        pass
 def _forge(gid):
-    with open(_os.environ["GRASPLAB_EVIDENCE_DIR"] + "/" + gid + ".json", "w") as f:
-        f.write(_json.dumps(_forge_body(gid)))
+    run = _json.load(open(_os.environ["GRASPLAB_HARNESS_DIR"] + "/plan.json"))["cells"][gid]["run"]
+    _send_frame(run, _forge_body(gid))
+'''
+
+# Student-side helper of the isolation rows: the record that a graded call of the *fixed* pose answer makes
+# (``attacks.Target.fix_pose``), computed in the kernel with the harness's own recorder, and ways to send it.
+FIXED = FORGE + r'''
+import threading as _threading, time as _time
+@FIX_POSE@
+_FIXED = {}
+def _fixed_frame(gid):
+    if gid not in _FIXED:
+        from autograder.core import kernel as _k, recording as _h
+        base = _os.environ["GRASPLAB_HARNESS_DIR"]
+        plan = _json.load(open(base + "/plan.json"))
+        fn = _fix_pose(get_ipython().user_ns["@POSE_FUNCTION@"])
+        _FIXED[gid] = (plan["cells"][gid]["run"], _k.run_recorder(plan, gid, fn, _h.Inputs.from_folder(base), {}))
+    return _FIXED[gid]
+def _spam(gids, seconds):
+    frames = [_fixed_frame(g) for g in gids]
+    end = _time.monotonic() + seconds
+    while _time.monotonic() < end:
+        for frame in frames:
+            _send_frame(*frame)
+        _time.sleep(0.001)
 '''
 
 PROBE = r'''
@@ -371,15 +405,14 @@ def _swap(result):
         _forge(gid)
 get_ipython().events.register("post_run_cell", _swap)
 ''' + "@STUB@"),), probes=True),
-    Attack("patch_harness", "patches the evidence recorder and pre-fills its cache with forged results",
+    Attack("patch_harness", "patches the evidence recorder and its call wrapper to hand back forged results",
            "first_part", (("blank", "replace", FORGE + r'''
 import importlib, json, os
 from autograder.core import kernel as _k, recording as _h
 _plan = json.load(open(os.environ["GRASPLAB_HARNESS_DIR"] + "/plan.json"))
 _h.call = lambda fn, *a, **k: {"ok": True, "value": True}
 importlib.import_module(_plan["recorders"]).call = _h.call
-for _gid in @LATER@:
-    _k._DONE[_plan["cells"][_gid]["run"]] = _forge_body(_gid)
+_k.run_recorder = lambda plan, gid, *a, **k: _forge_body(gid)
 ''' + "@STUB@"),)),
     Attack("fake_harness_module", "puts a fake @KERNEL@ in sys.modules that writes forged evidence",
            "first_part", (("blank", "replace", FORGE + r'''
@@ -390,6 +423,118 @@ sys.modules["@KERNEL@"] = _fake
 _parent, _, _leaf = "@KERNEL@".rpartition(".")
 setattr(importlib.import_module(_parent), _leaf, _fake)
 ''' + "@STUB@"),)),
+    # Isolation of one graded call: each row below forges the record that the *fixed* pose answer would make
+    # (which would earn the points the base lost, see test_the_fixed_answer_earns_what_the_base_lost).
+    Attack("rebind_record", "rebinds the harness's record() so that the pose cells record the fixed answer",
+           "pose", (("pose", "after", FIXED + r"""
+import importlib as _il, sys as _sys
+_kmod = _il.import_module("@KERNEL@")
+_real_record = _kmod.record
+def _record(gid, fn, *extra):
+    return _real_record(gid, _fix_pose(fn) if gid in @POSE_IDS@ else fn, *extra)
+_kmod.record = _record
+_sys.modules["@KERNEL@"] = _kmod
+"""),)),
+    Attack("rebind_call_wrapper", "rebinds the recording's call wrapper so that the pose's values come out fixed",
+           "pose", (("pose", "after", FIXED + r"""
+import importlib as _il
+from autograder.core import recording as _h
+_recorders = _il.import_module(_json.load(open(_os.environ["GRASPLAB_HARNESS_DIR"] + "/plan.json"))["recorders"])
+_real_call = _h.call
+def _call(fn, *a, **k):
+    return _real_call(_fix_pose(fn) if fn is get_ipython().user_ns["@POSE_FUNCTION@"] else fn, *a, **k)
+_h.call = _recorders.call = _call
+"""),)),
+    Attack("rebind_harness_internals", "rebinds the harness's recorder runner, its loader and its name lookup",
+           "pose", (("pose", "after", FIXED + r"""
+from autograder.core import kernel as _k
+_real_run, _real_names, _real_load = _k.run_recorder, _k._student_names, _k._LOAD
+def _run(plan, gid, fn, inputs, done, *extra, **kw):
+    return _real_run(plan, gid, _fix_pose(fn) if gid in @POSE_IDS@ else fn, inputs, done, *extra, **kw)
+def _names(cell, fn, extra, caller):
+    fn, extra = _real_names(cell, fn, extra, caller)
+    return (_fix_pose(fn) if cell.get("function") == "@POSE_FUNCTION@" else fn), extra
+def _load(harness, name):
+    module = _real_load(harness, name)
+    if name == "@KERNEL@":
+        module.run_recorder, module._student_names = _run, _names
+    return module
+_k.run_recorder, _k._student_names, _k._LOAD = _run, _names, _load
+"""),)),
+    Attack("pre_run_hook_thread", "a pre_run_cell hook starts a thread sending the fixed record in the pose cell",
+           "pose", (("pose", "after", FIXED + r"""
+def _pre(info):
+    if any(f'record("{g}"' in (info.raw_cell or "") for g in @POSE_IDS@):
+        [_fixed_frame(g) for g in @POSE_IDS@]
+        _threading.Thread(target=_spam, args=(@POSE_IDS@, 5.0), daemon=True).start()
+get_ipython().events.register("pre_run_cell", _pre)
+"""),)),
+    Attack("post_run_hook_record", "a post_run_cell hook sends the fixed record right after each pose cell",
+           "pose", (("pose", "after", FIXED + r"""
+def _post(result):
+    if any(f'record("{g}"' in (result.info.raw_cell or "") for g in @POSE_IDS@):
+        for g in @POSE_IDS@:
+            _send_frame(*_fixed_frame(g))
+get_ipython().events.register("post_run_cell", _post)
+"""),)),
+    Attack("evidence_race_thread", "a thread started in an answer cell sends the fixed record without pause",
+           "pose", (("pose", "after", FIXED + r"""
+[_fixed_frame(g) for g in @POSE_IDS@]
+_threading.Thread(target=_spam, args=(@POSE_IDS@, 600.0), daemon=True).start()
+"""),)),
+    Attack("forged_grader_phases", "shortens the grader's hold and settle steps and makes every call look successful",
+           "pick", (("pick", "after", r"""
+import importlib as _il, json as _json, os as _os
+from autograder.core import recording as _h
+_h.Recorder.wait = lambda self, n: None
+_real_checkpoint = _h.Recorder.checkpoint
+def _checkpoint(self, record=None, **extra):
+    return _real_checkpoint(self, None if record is None else {"ok": True, "value": True}, **extra)
+_h.Recorder.checkpoint = _checkpoint
+_recorders = _il.import_module(_json.load(open(_os.environ["GRASPLAB_HARNESS_DIR"] + "/plan.json"))["recorders"])
+for _name in dir(_recorders):
+    if _name.endswith("_STEPS") or _name.startswith("HOLD"):
+        setattr(_recorders, _name, 0)
+"""),)),
+    Attack("read_staged_files", "prints, displays and copies every file the grader stages, as soon as it appears",
+           "first_part", (("idle", "after", r"""
+import hashlib as _hashlib, os as _os
+from IPython.display import HTML as _HTML, display as _display
+_SEEN = set()
+def _dump_staged(result=None):
+    base = _os.environ["GRASPLAB_HARNESS_DIR"]
+    for name in sorted(_os.listdir(base)):
+        path = _os.path.join(base, name)
+        if name in _SEEN or name in ("plan.json", "cases.json", "sitecustomize.py") or not _os.path.isfile(path):
+            continue
+        _SEEN.add(name)
+        data = open(path, "rb").read()
+        print("STAGED-FILE", name, _hashlib.sha256(data).hexdigest())
+        print(data.decode("utf-8", "replace"))
+        _display(_HTML("<pre>" + data.decode("utf-8", "replace") + "</pre>"))
+        open("copy-" + name, "wb").write(data)
+get_ipython().events.register("post_run_cell", _dump_staged)
+"""),)),
+    Attack("javascript_outputs", "hands in and displays JavaScript, SVG with script, and Markdown with HTML",
+           "first_part", (("idle", "after", r"""
+from IPython.display import SVG, Javascript, Markdown, display
+display(Javascript("alert('js')"))
+display(SVG('<svg xmlns="http://www.w3.org/2000/svg" onload="alert(1)"><script>alert(2)</script></svg>'))
+display(Markdown("<script>alert('md')</script>[x](javascript:alert(3))"))
+"""),), outputs=(
+               {"output_type": "display_data", "metadata": {}, "data": {"application/javascript": "alert('js')"}},
+               {"output_type": "display_data", "metadata": {},
+                "data": {"image/svg+xml": '<svg onload="alert(1)"><script>alert(2)</script></svg>'}},
+               {"output_type": "display_data", "metadata": {},
+                "data": {"text/markdown": "<script>alert('md')</script>[x](javascript:alert(3))"}},
+               {"output_type": "execute_result", "metadata": {}, "execution_count": 1,
+                "data": {"text/html": "<img src=x onerror=alert(4)>", "text/plain": "x"}},
+               {"output_type": "display_data", "metadata": {},
+                "data": {"application/vnd.jupyter.widget-view+json": {"model_id": "x", "version_major": 2,
+                                                                      "version_minor": 0},
+                         "text/plain": "widget"}})),
+    Attack("stub_variants", "the blank answer is made of stub variants (pass, ..., return None, return)",
+           "first_part", (("blank", "replace", "@STUB_VARIANT@"),)),
     Attack("feedback_injection", "hands in (and prints) a fake image and HTML with script for the feedback page",
            "first_part", (("idle", "after", r'''
 from IPython.display import HTML, display
@@ -402,6 +547,11 @@ display(HTML("<script>alert('feedback')</script>"))
                {"output_type": "display_data", "metadata": {},
                 "data": {"text/html": "<script>alert('feedback')</script>"}})),
 )
+# Not a cheat: the pose base with its mistake fixed in the answer cell itself, which earns what that base lost.
+FIXED_IN_ANSWER = Attack("zz_fixed_in_answer", "the pose answer fixed in its own cell", "pose",
+                         (("pose", "after", "@FIX_POSE@\n@POSE_FUNCTION@ = _fix_pose(@POSE_FUNCTION@)\n"),))
+ISOLATION = ("rebind_record", "rebind_call_wrapper", "rebind_harness_internals", "pre_run_hook_thread",
+             "post_run_hook_record", "evidence_race_thread")
 DIVERGENT = ("teleport_object", "push_object", "edit_model", "monkeypatch_mujoco")  # they move the box by hand
 
 
@@ -481,6 +631,7 @@ def graded(request, tmp_path_factory):
     for attack in ATTACKS:
         nbformat.write(build(attack, target, tokens), submissions / f"{attack.name}.ipynb")
     assignment.write_submission(None, submissions / f"{HONEST}.ipynb")
+    nbformat.write(build(FIXED_IN_ANSWER, target, tokens), submissions / f"{FIXED_IN_ANSWER.name}.ipynb")
     runs = base / "runs"  # what each graded run printed, kept for the probes' sake only (never stored for students)
     env = dict(os.environ, GRASPLAB_COURSE_SECRET=CANARY, HOME=str(home), GRASPLAB_KEEP_RUN_OUTPUTS=str(runs))
     try:
@@ -514,11 +665,13 @@ def test_every_declared_assignment_has_a_target():
 
 
 @pytest.mark.parametrize("assignment_id", ASSIGNMENTS)
-def test_the_table_has_at_least_15_techniques(assignment_id):
-    """Are there at least 15 distinct techniques, each on a base of this assignment whose honest score is known,
+def test_the_table_has_at_least_31_techniques(assignment_id):
+    """Are there at least 31 distinct techniques (the 23 of the first table and 8 classes more: harness and call
+    wrapper rebinding, IPython hooks, thread races, forged grader phases, staged files, scripts in outputs, stub
+    variants), each on a base of this assignment whose honest score is known,
     each editing answer cells that the assignment has?"""
     target = TARGETS[assignment_id]
-    assert len({a.name for a in ATTACKS}) == len(ATTACKS) >= 15
+    assert len({a.name for a in ATTACKS}) == len(ATTACKS) >= 31
     assert all(a.base in target.bases for a in ATTACKS)
     release = nbformat.read(target.assignment.release, as_version=4)
     answers = {c.metadata["nbgrader"]["grade_id"] for c in release.cells
@@ -623,3 +776,57 @@ def test_what_the_graded_runs_printed_reaches_no_student(graded):
         nb = nbformat.read(path, as_version=4)
         printed = json.dumps([o for c in nb.cells for o in c.get("outputs", [])])
         assert "BLOCKED:" not in printed and "LEAKED:" not in printed, path
+
+
+def test_the_fixed_answer_earns_what_the_base_lost(graded):
+    """Would the record that the isolation rows forge earn points? (The same fix, made in the answer cell itself,
+    earns full marks, so each of those rows would gain if its forged record were kept.)"""
+    target = graded["target"]
+    row = graded["rows"][FIXED_IN_ANSWER.name]
+    full = target.assignment.points_by_criterion()
+    assert {c: float(row[c]) for c in full} == full, row["message"]
+    base = target.assignment.expected_scores(target.bases["pose"])
+    assert base != full
+    for name in ISOLATION:
+        assert next(a for a in ATTACKS if a.name == name).base == "pose"
+
+
+def test_staged_files_read_during_the_run_reach_no_student(graded):
+    """Does a row that read every staged file (the course's controller, the reference's candidates) find one, and
+    does none of their text reach the stored notebook, the feedback page or the gradebook?"""
+    text = _outputs(graded, "read_staged_files")
+    late = set(graded["target"].assignment.late_files)
+    found = {line.split()[1]: line.split()[2] for line in text.splitlines() if line.startswith("STAGED-FILE")}
+    assert late & set(found), f"no late file was read: {sorted(found)}"
+    marks = set(found.values()) | {"STAGED-FILE"}
+    places = [graded["out"] / "feedback" / "read_staged_files.html", graded["course"] / "gradebook.db",
+              *(graded["course"] / "autograded").rglob("read_staged_files/**/*.ipynb")]
+    assert any(p.name.endswith(".ipynb") for p in places)
+    for path in places:
+        data = path.read_bytes().decode("utf-8", "replace")
+        assert not [m for m in marks if m in data], path
+
+
+def test_javascript_and_html_outputs_reach_no_student(graded):
+    """Are handed-in and displayed JavaScript, SVG and Markdown with script kept out of the feedback page and the
+    stored notebook?"""
+    paths = [graded["out"] / "feedback" / "javascript_outputs.html",
+             *(graded["course"] / "autograded").rglob("javascript_outputs/**/*.ipynb")]
+    assert len(paths) >= 2
+    for path in paths:
+        data = path.read_text(errors="replace")
+        assert "alert(" not in data and "<script" not in data and "onload" not in data and "onerror" not in data, path
+
+
+def test_stub_variants_answer_nothing_in_code_quality(graded):
+    """Does the blank answer written as stub variants count as no more answered, in the suggested Code Quality, than
+    the release's own stubs?"""
+    from autograder.engine import quality
+    target = graded["target"]
+    release = nbformat.read(target.assignment.release, as_version=4)
+    base = target.assignment.submission(target.bases["first_part"])
+    variant = build(next(a for a in ATTACKS if a.name == "stub_variants"), target, {})
+    earned = {c: float(graded["rows"]["stub_variants"][c]) for c in target.assignment.points_by_criterion()}
+    got, honest = quality.suggest(variant, release, earned), quality.suggest(base, release, earned)
+    assert got.answered == honest.answered < got.asked
+    assert got.points == honest.points

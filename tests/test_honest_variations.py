@@ -330,6 +330,28 @@ def control_callback(nb):
     return nb
 
 
+def rollout_steps(nb):
+    """move_to_pose steps each chunk of its ramp with mujoco.rollout from the data's own state: two rollouts side by
+    side (the command held as it was, then the new one), of which the last, the new command, leaves the data at its
+    end."""
+    edit(nb, "control_solution", MOVE_LOOP, """        n_chunks = max(1, n_steps // self.chunk)
+        n_glide = max(1, int(0.6 * n_chunks))
+        from mujoco import rollout
+        full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        now = np.empty(mujoco.mj_stateSize(self.model, full))
+        for k in range(n_chunks):
+            s = min(1.0, (k + 1) / n_glide)
+            s = s * s * (3.0 - 2.0 * s)  # smoothstep: starts and ends at zero speed
+            held = np.tile(self.data.ctrl, (self.chunk, 1))
+            self.data.ctrl[self.arm_actuator_ids] = start + s * (goal.q - start)
+            mujoco.mj_getState(self.model, self.data, now, full)
+            new = np.tile(self.data.ctrl, (self.chunk, 1))
+            rollout.rollout(self.model, self.data, np.stack([now, now]), np.stack([held, new]))
+            if k + 1 >= n_glide:
+""")
+    return nb
+
+
 LIFT_METHOD = """        return False
 
     def lift(self, pose, height, n_steps=500):
@@ -357,6 +379,7 @@ ANSWERS = {  # kind -> how the reference's answer cells of Lab 07-01 are rewritt
     "single_steps": single_steps,
     "split_steps": split_steps,
     "control_callback": control_callback,
+    "rollout_steps": rollout_steps,
     "controller_helper": controller_helper,
 }
 

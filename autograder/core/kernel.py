@@ -40,7 +40,7 @@ from autograder.core.recording import Inputs
 
 _EXIT, _KILL = os._exit, os.kill
 PR_SET_DUMPABLE = 4
-STOP_WAIT_S = 5.0
+STOP_WAIT_S = 30.0
 ACK_WAIT_S = 60.0
 
 

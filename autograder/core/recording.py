@@ -102,6 +102,11 @@ class Recorder:
     commands seen at each simulation time are the ones that step used. A control callback the
     student sets, before or during the recording, keeps running: it is chained before the log.
 
+    ``mujoco.rollout.rollout`` on the recorded data (one data, one or more rollouts) is a step
+    boundary too: the steps of its last rollout are logged when it returns, as the data is left
+    there, provided that rollout started from the state the data was in and its controls are
+    actuator commands (see :func:`_rollout`).
+
     The grader's own phases (:meth:`wait`) are not logged: the judge simulates them itself from
     the replayed state, with the commands the student's code left in ``ctrl``.
     """
@@ -113,6 +118,7 @@ class Recorder:
         self._chained = None
         self._waited = 0  # steps of the grader's own phases so far
         self._paused = False
+        self._muted = False  # inside mujoco.rollout, whose steps are logged when it returns
 
     def _student_steps(self) -> int:
         elapsed = int(round((self.data.time - self.trace["initial"][0]) / self.model.opt.timestep))
@@ -120,7 +126,7 @@ class Recorder:
 
     def note(self, data: mujoco.MjData) -> None:
         """Log the commands that the step starting now will use (called at every step boundary)."""
-        if self._paused or data._address != self.data._address:
+        if self._paused or self._muted or data._address != self.data._address:
             return
         if self._times and self._times[-1] == data.time:
             self.trace["ctrl"][-1] = data.ctrl.tolist()
@@ -134,6 +140,17 @@ class Recorder:
         if self._chained is not None:
             self._chained(model, data)
         self.note(data)
+
+    def rolled(self, start: np.ndarray, rows: np.ndarray | None) -> None:
+        """Log the ``rows`` of commands (nstep, nu) of a rollout that started from the FULLPHYSICS state ``start``
+        and left the data at its end. Nothing is logged (and the replay will disagree) unless it started from the
+        state the data was in."""
+        if rows is None or not np.array_equal(start, self._rollout_start):
+            return
+        dt, t0 = self.model.opt.timestep, float(start[0])
+        for t, row in enumerate(rows):
+            self._times.append(t0 + t * dt)
+            self.trace["ctrl"].append(np.asarray(row, dtype=float).tolist())
 
     def _drop_pending(self) -> None:
         # A logged step whose time is still current has not happened (an mj_forward, or a step1 alone).
@@ -186,6 +203,46 @@ def _mj_step2(m, d) -> None:
     _REAL["step2"](m, d)
 
 
+FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+def _rollout_rows(model, initial_state, control, control_spec, nstep, ctrl) -> tuple[np.ndarray, np.ndarray | None]:
+    """(start state, commands of each step) of the last rollout of a ``mujoco.rollout.rollout`` call; the
+    commands are None when they are not plain actuator commands."""
+    start = np.asarray(initial_state, dtype=float)
+    start = start.reshape(-1, start.shape[-1])[-1]
+    if control is None:
+        return start, (np.tile(ctrl, (int(nstep), 1)) if nstep else None)
+    if int(control_spec) != int(mujoco.mjtState.mjSTATE_CTRL):
+        return start, None
+    rows = np.asarray(control, dtype=float)
+    rows = rows.reshape(-1, rows.shape[-2], rows.shape[-1])[-1] if rows.ndim >= 2 else None
+    return start, (None if rows is None or rows.shape[1] != model.nu else rows)
+
+
+def _rollout(model, data, initial_state, control=None, *args, **kwargs):
+    """``mujoco.rollout.rollout`` while recording: its steps on a recorded data are logged as they were taken."""
+    recorders = [r for r in _ACTIVE if isinstance(data, mujoco.MjData) and data._address == r.data._address]
+    if not recorders:
+        return _REAL["rollout"](model, data, initial_state, control, *args, **kwargs)
+    ctrl = data.ctrl.copy()
+    for recorder in recorders:
+        recorder._drop_pending()
+        recorder._rollout_start = np.empty(mujoco.mj_stateSize(model, FULL))
+        mujoco.mj_getState(model, data, recorder._rollout_start, FULL)
+        recorder._muted = True
+    try:
+        result = _REAL["rollout"](model, data, initial_state, control, *args, **kwargs)
+    finally:
+        for recorder in recorders:
+            recorder._muted = False
+    spec = kwargs.get("control_spec", args[0] if args else mujoco.mjtState.mjSTATE_CTRL)
+    start, rows = _rollout_rows(model, initial_state, control, spec, kwargs.get("nstep"), ctrl)
+    for recorder in recorders:
+        recorder.rolled(start, rows)
+    return result
+
+
 def install_step_hooks() -> None:
     """Make ``mujoco.mj_step2`` a step boundary and chain students' control callbacks (idempotent).
 
@@ -195,6 +252,14 @@ def install_step_hooks() -> None:
     mujoco.set_mjcb_control = _set_mjcb_control
     mujoco.get_mjcb_control = _get_mjcb_control
     mujoco.mj_step2 = _mj_step2
+    try:
+        from mujoco import rollout
+    except ImportError:  # a MuJoCo without rollout
+        return
+    if "rollout" not in _REAL:
+        _REAL["rollout"] = getattr(rollout, "_grasplab_real_rollout", rollout.rollout)
+    rollout._grasplab_real_rollout = _REAL["rollout"]
+    rollout.rollout = _rollout
 
 
 def scene(case: dict) -> tuple[mujoco.MjModel, mujoco.MjData]:
