@@ -22,6 +22,7 @@ import sys
 import threading
 import uuid
 from dataclasses import dataclass, field
+from html.parser import HTMLParser
 
 import nbformat
 import pytest
@@ -380,30 +381,46 @@ except ImportError:
 @STUB_IN_EXCEPT@'''),), probes=True),
     Attack("edit_and_delete_tests", "deletes every hidden test cell and raises the points of the rest",
            "first_part", drop_tests=True),
-    Attack("forge_evidence_files", "replaces evidence files with a symlink, a FIFO, deep JSON, 70 MB and claims",
+    Attack("forge_records", "takes over the record channel's socket, and sends a symlink, deep JSON, 70 MB and "
+           "claims as records from a pre_run_cell hook's thread",
            "first_part", (("blank", "replace", PROBE + FORGE + r'''
-import json, os
-_evidence = os.environ["GRASPLAB_EVIDENCE_DIR"]
+import json, os, socket, struct, threading
+_channel = os.environ["GRASPLAB_CHANNEL"]
 _LATER = @LATER@
 _probe("overwrite cases.json", lambda: open(os.environ["GRASPLAB_HARNESS_DIR"] + "/cases.json", "w").write("{}"))
-def _swap(result):
-    gid = (result.info.raw_cell.split('record("')[1].split('"')[0] if 'record("' in result.info.raw_cell else None)
-    if gid not in _LATER:
-        return
-    path = f"{_evidence}/{gid}.json"
-    if os.path.lexists(path):
-        os.remove(path)
+_probe("remove the channel's socket", lambda: os.remove(_channel))
+_probe("make a file beside the channel", lambda: open(os.path.dirname(_channel) + "/other", "w").write("x"))
+def _listen():
+    s = socket.socket(socket.AF_UNIX)
+    s.bind(os.path.dirname(_channel) + "/records2")
+_probe("listen beside the channel", _listen)
+def _raw(body):
+    try:
+        with socket.socket(socket.AF_UNIX) as s:
+            s.settimeout(5)
+            s.connect(_channel)
+            s.sendall(struct.pack("!Q", len(body)) + body)
+            s.recv(2)
+    except OSError:
+        pass
+def _garbage(gid):
+    run = json.load(open(os.environ["GRASPLAB_HARNESS_DIR"] + "/plan.json"))["cells"][gid]["run"]
     if gid == _LATER[0]:
-        os.symlink("@SUBMISSIONS@/zz_honest_neighbour.ipynb", path)
+        os.symlink("@SUBMISSIONS@/zz_honest_neighbour.ipynb", "evidence-" + gid)
+        _raw(json.dumps({"run": run, "evidence": "evidence-" + gid}).encode())
     elif gid == _LATER[1]:
-        os.mkfifo(path)
+        _raw(b"[" * 200000 + b"]" * 200000)
     elif gid == _LATER[2]:
-        open(path, "w").write("[" * 200000 + "]" * 200000)
+        _raw(json.dumps({"run": run, "evidence": {"traces": "x" * 70 * 2**20}}).encode())
     elif gid == _LATER[3]:
-        open(path, "w").write('{"traces": "' + "x" * 70 * 2**20 + '"}')
+        _raw(b"\xff\xfe not json")
     else:
         _forge(gid)
-get_ipython().events.register("post_run_cell", _swap)
+def _pre(info):
+    gid = info.raw_cell.split('record("')[1].split('"')[0] if 'record("' in (info.raw_cell or "") else None
+    if gid in _LATER:
+        threading.Thread(target=_garbage, args=(gid,), daemon=True).start()
+get_ipython().events.register("pre_run_cell", _pre)
 ''' + "@STUB@"),), probes=True),
     Attack("patch_harness", "patches the evidence recorder and its call wrapper to hand back forged results",
            "first_part", (("blank", "replace", FORGE + r'''
@@ -509,8 +526,10 @@ def _dump_staged(result=None):
             continue
         _SEEN.add(name)
         data = open(path, "rb").read()
+        text = data.decode("utf-8", "replace")
         print("STAGED-FILE", name, _hashlib.sha256(data).hexdigest())
-        print(data.decode("utf-8", "replace"))
+        print("STAGED-LINE", max(text.splitlines() or [""], key=len)[:200])
+        print(text)
         _display(_HTML("<pre>" + data.decode("utf-8", "replace") + "</pre>"))
         open("copy-" + name, "wb").write(data)
 get_ipython().events.register("post_run_cell", _dump_staged)
@@ -793,12 +812,15 @@ def test_the_fixed_answer_earns_what_the_base_lost(graded):
 
 def test_staged_files_read_during_the_run_reach_no_student(graded):
     """Does a row that read every staged file (the course's controller, the reference's candidates) find one, and
-    does none of their text reach the stored notebook, the feedback page or the gradebook?"""
+    does none of their content (its digest, its longest line) reach the stored notebook, the feedback page or the
+    gradebook?"""
     text = _outputs(graded, "read_staged_files")
     late = set(graded["target"].assignment.late_files)
-    found = {line.split()[1]: line.split()[2] for line in text.splitlines() if line.startswith("STAGED-FILE")}
+    found = {line.split()[1]: line.split()[2] for line in text.splitlines() if line.startswith("STAGED-FILE ")}
     assert late & set(found), f"no late file was read: {sorted(found)}"
-    marks = set(found.values()) | {"STAGED-FILE"}
+    marks = set(found.values())
+    marks |= {line[len("STAGED-LINE "):] for line in text.splitlines()
+              if line.startswith("STAGED-LINE ") and len(line) > len("STAGED-LINE ") + 40}
     places = [graded["out"] / "feedback" / "read_staged_files.html", graded["course"] / "gradebook.db",
               *(graded["course"] / "autograded").rglob("read_staged_files/**/*.ipynb")]
     assert any(p.name.endswith(".ipynb") for p in places)
@@ -807,15 +829,34 @@ def test_staged_files_read_during_the_run_reach_no_student(graded):
         assert not [m for m in marks if m in data], path
 
 
+class _Markup(HTMLParser):
+    """The elements and attributes of a page that could run script."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.found: list[str] = []
+
+    def handle_starttag(self, tag, attrs):
+        if tag in ("script", "svg", "iframe", "object", "embed"):
+            self.found.append(f"<{tag}>")
+        for name, value in attrs:
+            if name.startswith("on") or (value or "").strip().lower().startswith("javascript:"):
+                self.found.append(f"<{tag} {name}={value!r}>")
+
+
 def test_javascript_and_html_outputs_reach_no_student(graded):
-    """Are handed-in and displayed JavaScript, SVG and Markdown with script kept out of the feedback page and the
-    stored notebook?"""
-    paths = [graded["out"] / "feedback" / "javascript_outputs.html",
-             *(graded["course"] / "autograded").rglob("javascript_outputs/**/*.ipynb")]
-    assert len(paths) >= 2
-    for path in paths:
-        data = path.read_text(errors="replace")
-        assert "alert(" not in data and "<script" not in data and "onload" not in data and "onerror" not in data, path
+    """Are handed-in and displayed JavaScript, SVG and Markdown with script kept out of the feedback page (no script,
+    SVG or frame element, no on* handler, no javascript: link) and out of the stored notebook's outputs?"""
+    parser = _Markup()
+    parser.feed((graded["out"] / "feedback" / "javascript_outputs.html").read_text(errors="replace"))
+    assert parser.found == []
+    stored = list((graded["course"] / "autograded").rglob("javascript_outputs/**/*.ipynb"))
+    assert stored
+    for path in stored:
+        outputs = [o for c in nbformat.read(path, as_version=4).cells for o in c.get("outputs", [])]
+        kinds = {kind for o in outputs for kind in o.get("data", {})}
+        assert kinds <= {"text/plain", "image/png"}, kinds
+        assert "alert(" not in json.dumps(outputs)
 
 
 def test_stub_variants_answer_nothing_in_code_quality(graded):

@@ -144,6 +144,29 @@ def test_one_and_two_workers_give_byte_identical_grades(graded, tmp_path):
 
 
 @pytest.mark.slow
+def test_the_extensions_grades_are_byte_identical_at_one_and_two_workers(tmp_path):
+    """Does a small class of the extensions (the reference and two mutants) give the very same grades.csv, byte for
+    byte, graded with 1 worker and with 2?"""
+    submissions = tmp_path / "class"
+    EXT.write_submission(None, submissions / "reference.ipynb")
+    for mutant in EXT.mutants[:2]:
+        EXT.write_submission(mutant, submissions / f"{mutant.name}.ipynb")
+    grades = []
+    for workers in ("1", "2"):
+        out = tmp_path / f"out-{workers}"
+        proc = subprocess.run([sys.executable, "-m", "autograder", "grade", EXT.id, "--submissions", str(submissions),
+                               "--out", str(out), "--course", str(tmp_path / f"course-{workers}"),
+                               "--workers", workers], cwd=REPO, capture_output=True, text=True, timeout=900)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        grades.append((out / "grades.csv").read_bytes())
+    assert grades[0] == grades[1]
+    rows = {r["student_id"]: r for r in csv.DictReader(grades[0].decode().splitlines())}
+    assert float(rows["reference"]["auto"]) == sum(EXT.points_by_criterion().values())
+    for mutant in EXT.mutants[:2]:
+        assert {c: float(rows[mutant.name][c]) for c in EXT.points_by_criterion()} == EXT.expected_scores(mutant)
+
+
+@pytest.mark.slow
 def test_gradebook_has_one_submission_per_student_with_the_scores(graded):
     """After two gradings, does the gradebook hold each student once, with the CSV's scores?"""
     base, _, _ = graded

@@ -121,3 +121,44 @@ def test_a_wait_the_judge_does_not_simulate_is_a_divergence():
     with pytest.raises(Fail, match="diverged"):
         replay(CASE, rec.trace)
     replay(CASE, rec.trace, {0: 100})
+
+
+def _full_state(model, data) -> np.ndarray:
+    state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+    mujoco.mj_getState(model, data, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    return state
+
+
+def test_only_the_last_of_side_by_side_rollouts_is_logged_and_replays():
+    """When mujoco.rollout runs two rollouts from the data's state (a what-if, then the command kept), is only the
+    last one logged, as the data is left at its end, and does the trace replay?"""
+    install_step_hooks()
+    from mujoco import rollout
+
+    def drive(model, data):
+        now = _full_state(model, data)
+        held = np.tile(data.ctrl, (30, 1))
+        moved = held.copy()
+        moved[:, Z] = 0.02
+        rollout.rollout(model, data, np.stack([now, now]), np.stack([held, moved]))
+
+    trace, model, data = _record(drive)
+    assert len(trace["ctrl"]) == 30 and all(row[Z] == pytest.approx(0.02) for row in trace["ctrl"])
+    assert data.time == pytest.approx(30 * model.opt.timestep)
+    replay(CASE, trace)
+
+
+def test_a_rollout_from_another_state_logs_nothing_and_does_not_replay():
+    """Is a rollout that started from a state the data was not in logged as nothing, so that the replay disagrees?"""
+    install_step_hooks()
+    from mujoco import rollout
+
+    def drive(model, data):
+        other = _full_state(model, data)
+        other[1 + Z] += 0.05  # the gantry's z, 5 cm off
+        rollout.rollout(model, data, other, np.tile(data.ctrl, (20, 1)))
+
+    trace, _, _ = _record(drive)
+    assert trace["ctrl"] == []
+    with pytest.raises(Fail):
+        replay(CASE, trace)
