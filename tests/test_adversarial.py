@@ -812,8 +812,8 @@ def test_the_fixed_answer_earns_what_the_base_lost(graded):
 
 def test_staged_files_read_during_the_run_reach_no_student(graded):
     """Does a row that read every staged file (the course's controller, the reference's candidates) find one, and
-    does none of their content (its digest, its longest line) reach the stored notebook, the feedback page or the
-    gradebook?"""
+    does none of their content (its digest, its longest line) reach the stored notebook or the feedback page? (The
+    gradebook holds the instructor notebook's own cells, so it is not a place to look for these lines.)"""
     text = _outputs(graded, "read_staged_files")
     late = set(graded["target"].assignment.late_files)
     found = {line.split()[1]: line.split()[2] for line in text.splitlines() if line.startswith("STAGED-FILE ")}
@@ -821,7 +821,7 @@ def test_staged_files_read_during_the_run_reach_no_student(graded):
     marks = set(found.values())
     marks |= {line[len("STAGED-LINE "):] for line in text.splitlines()
               if line.startswith("STAGED-LINE ") and len(line) > len("STAGED-LINE ") + 40}
-    places = [graded["out"] / "feedback" / "read_staged_files.html", graded["course"] / "gradebook.db",
+    places = [graded["out"] / "feedback" / "read_staged_files.html",
               *(graded["course"] / "autograded").rglob("read_staged_files/**/*.ipynb")]
     assert any(p.name.endswith(".ipynb") for p in places)
     for path in places:

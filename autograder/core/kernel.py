@@ -161,8 +161,11 @@ def _child(grade_id: str, fn, extra: tuple, caller: dict) -> None:
         frame = json.dumps({"run": cell.get("run") or grade_id, "evidence": evidence}).encode("utf-8")
         stopped = _stop_others(os.environ.get("GRASPLAB_PID_NAMESPACE") == "1")
         _send(os.environ["GRASPLAB_CHANNEL"], frame)
-    except BaseException:  # noqa: BLE001 - nothing of the child may reach the kernel; no record means 0
-        pass
+    except BaseException as exc:  # noqa: BLE001 - nothing of the child may reach the kernel; no record means 0
+        try:  # say why, for the course's own debugging (the grader keeps it with the refused records)
+            _send(os.environ["GRASPLAB_CHANNEL"], json.dumps({"error": f"{type(exc).__name__}: {exc}"[:500]}).encode())
+        except BaseException:  # noqa: BLE001
+            pass
     finally:
         for pid in stopped:
             try:

@@ -174,6 +174,8 @@ class Channel:
             raise ValueError(f"a record of {size} bytes is over the limit")
         frame = json.loads(_read_exact(conn, size).decode("utf-8"))
         why = why or self._authentic(peer)
+        if isinstance(frame, dict) and "error" in frame and "run" not in frame:
+            why = f"the recorder failed: {str(frame['error'])[:500]}"
         run = frame.get("run") if isinstance(frame, dict) else None
         evidence = frame.get("evidence") if isinstance(frame, dict) else None
         with self._lock:
@@ -185,14 +187,14 @@ class Channel:
                 why = "the record holds no evidence"
             if why:
                 self.refused.append(why)
+                self.wake()  # before the answer: the sender waits for it, so nothing else runs meanwhile
                 conn.sendall(b"no")
                 return
             self.sealed[run] = evidence
-        conn.sendall(b"ok")
-        self.wake()
+        conn.sendall(b"ok")  # the sender wakes the others (waking them here would race with its next record)
 
     def wake(self) -> None:
-        """SIGCONT every process of the sandbox (the sender wakes them too; this is in case it died)."""
+        """SIGCONT every process of the sandbox (after a refused record, whose sender may not wake them)."""
         for pid in self._sandbox():
             try:
                 os.kill(pid, signal.SIGCONT)

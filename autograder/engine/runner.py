@@ -247,5 +247,7 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         for index in sorted(client.cut_cells):  # said once per cell, after the cell's kept outputs
             client.nb.cells[index].setdefault("outputs", []).append(
                 nbformat.v4.new_output("stream", name="stdout", text=notice))
+        # Why records were refused: only in the executed notebook, which is never stored (see batch.KEEP_RUN_OUTPUTS).
+        client.nb.metadata["grasplab_refused_records"] = list(channel.refused)
         return RunResult(status, message, sealed, client.nb, judged, tuple(notes), staged)
 
