@@ -8,6 +8,8 @@
     python -m autograder build-demo           rewrite the demo submissions from the reference
     python -m autograder report OUT [--bins N]
                                               per-criterion histogram of OUT/grades.csv, printed and saved as PNG
+    python -m autograder export OUT --format canvas|moodle|csv [--roster FILE] [--to FILE]
+                                              grades.csv as an LMS gradebook import file
     python -m autograder suggest-quality ASSIGNMENT [--course DIR]
                                               suggest Code Quality in the gradebook after nbgrader autograde
 
@@ -25,6 +27,7 @@ from pathlib import Path
 
 from autograder.core import registry
 from autograder.core.assignment import REPO, Assignment
+from autograder.engine import lms
 from autograder.engine.sandbox import Limits
 
 
@@ -139,6 +142,19 @@ def report_command(out: Path, *, bins: int) -> int:
     return 0
 
 
+def export_command(out: Path, fmt: str, roster: Path | None, target: Path | None) -> int:
+    """Write the LMS import file; say where, and anything the instructor must know; 2 on a bad roster."""
+    try:
+        path, told = lms.export(out, fmt, roster, target)
+    except (lms.ExportError, OSError) as exc:
+        print(f"export: {exc}", file=sys.stderr)
+        return 2
+    for line in told:
+        print(f"export: {line}", file=sys.stderr)
+    print(f"{fmt} import file: {path}")
+    return 0
+
+
 def _default_course() -> Path | None:
     value = os.environ.get("GRASPLAB_COURSE_ROOT")
     return Path(value) if value else None
@@ -174,12 +190,20 @@ def main(argv: list[str] | None = None) -> int:
     p_quality.add_argument("--course", type=Path, default=_default_course() or REPO,
                            help="the nbgrader course whose gradebook is updated (default: $GRASPLAB_COURSE_ROOT, "
                                 "else this folder, where nbgrader autograde keeps it)")
+    p_export = sub.add_parser("export", help="grades.csv as the import file of Canvas's or Moodle's gradebook")
+    p_export.add_argument("out", type=Path, help="the --out folder of a grade run")
+    p_export.add_argument("--format", choices=lms.FORMATS, required=True)
+    p_export.add_argument("--roster", type=Path, default=None,
+                          help="CSV with a student_id column and the LMS's fields (see autograder/engine/lms.py)")
+    p_export.add_argument("--to", type=Path, default=None, help="where to write it (default OUT/grades-FORMAT.csv)")
     p_report = sub.add_parser("report", help="per-criterion histogram of a graded class, as text and PNG")
     p_report.add_argument("out", type=Path, help="the --out folder of 'grade' or 'demo' (it holds grades.csv)")
     p_report.add_argument("--bins", type=int, default=5, help="equal-width bins per criterion (default: %(default)s)")
     args = parser.parse_args(argv)
     if args.command == "suggest-quality":
         return suggest_quality(registry.get(args.assignment), args.course.resolve())
+    if args.command == "export":
+        return export_command(args.out.resolve(), args.format, args.roster, args.to)
     if args.command == "report":
         return report_command(args.out.resolve(), bins=args.bins)
     if args.command == "demo":
