@@ -2,7 +2,8 @@
 #   make demo   grade the bundled demo class with nbgrader and print the per-criterion table
 #   make test   run the whole test suite (make test-fast skips notebooks and nbgrader runs)
 export MUJOCO_GL := osmesa
-PYTHON ?= python3
+PYTHON ?= .venv/bin/python
+export PATH := $(CURDIR)/.venv/bin:$(PATH)
 
 .PHONY: setup demo test test-fast release
 

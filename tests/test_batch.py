@@ -203,6 +203,24 @@ def test_refuses_without_bubblewrap(tmp_path):
 
 
 @pytest.mark.slow
+def test_a_kernel_that_forbids_user_namespaces_is_said_in_one_line(tmp_path):
+    """Where bubblewrap cannot make its namespaces (a bwrap that fails as on a kernel that forbids unprivileged user
+    namespaces), does the grader refuse with one line that says so and what to do, before grading anyone?"""
+    fake = tmp_path / "bin" / "bwrap"
+    fake.parent.mkdir()
+    fake.write_text("#!/bin/sh\necho 'bwrap: setting up uid map: Permission denied' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions", str(SUBMISSIONS),
+                           "--out", str(tmp_path / "o"), "--course", str(tmp_path / "c")], cwd=REPO,
+                          capture_output=True, text=True,
+                          env={"PATH": f"{fake.parent}:/usr/bin:/bin", "HOME": str(tmp_path)}, timeout=300)
+    errors = [line for line in proc.stderr.splitlines() if line.startswith("error:")]
+    assert proc.returncode == 2 and len(errors) == 1, proc.stderr
+    assert "cannot create the sandbox's namespaces" in errors[0] and "setting up uid map" in errors[0]
+    assert "--unsafe" in errors[0] and not (tmp_path / "o" / "results").exists()
+
+
+@pytest.mark.slow
 def test_kill_9_mid_batch_then_resume(tmp_path):
     """After kill -9 mid-batch, does the same command finish the rest, regrading no one and losing nothing?"""
     out, course = tmp_path / "out", tmp_path / "course"

@@ -8,7 +8,7 @@ import nbformat
 import pytest
 
 from autograder.core import registry
-from autograder.engine import runner
+from autograder.engine import runner, sandbox
 from autograder.engine.sandbox import Limits
 from helpers import REPO
 
@@ -227,3 +227,17 @@ def test_the_harness_holds_only_the_recording_code_plan_and_inputs(tmp_path, ass
     assert (tmp_path / "cases.json").read_bytes() == inputs["cases.json"]
     handed = json.loads(inputs["cases.json"])
     assert {k: handed[k] for k in cases} == json.loads(json.dumps(cases)), "the hidden cases are handed over whole"
+
+
+@pytest.mark.parametrize("setting, value", [(name, forbids) for name, forbids, _ in sandbox.USERNS_SETTINGS])
+def test_each_setting_that_forbids_user_namespaces_is_named(setting, value):
+    """When one kernel setting forbids unprivileged user namespaces (Ubuntu's AppArmor restriction, Debian's
+    unprivileged_userns_clone, a zero namespace limit), does the message name it and how to allow it, in one line?"""
+    message = sandbox.userns_message("bwrap: setting up uid map: Permission denied",
+                                     read=lambda name: value if name == setting else None)
+    assert f"{setting} = {value}" in message and "sudo sysctl -w" in message and "\n" not in message
+
+
+def test_this_machine_can_make_the_sandboxs_namespaces():
+    """Does the probe find that bubblewrap works here (as the user the kernel runs as), so grading may start?"""
+    assert sandbox.namespaces_problem(sandbox.require_bwrap()) == ""

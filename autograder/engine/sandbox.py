@@ -14,6 +14,7 @@ import json
 import os
 import shutil
 import signal
+import subprocess
 import sys
 import time
 import uuid
@@ -60,7 +61,7 @@ def bwrap_path() -> str | None:
 
 
 def require_bwrap() -> str:
-    """The bwrap path, or SandboxUnavailable explaining how to get it."""
+    """The bwrap path, or SandboxUnavailable explaining how to get it, or why it cannot make namespaces here."""
     path = bwrap_path()
     if path is None:
         raise SandboxUnavailable(
@@ -68,7 +69,56 @@ def require_bwrap() -> str:
             "('apt-get install bubblewrap'), or pass --unsafe to run student code with your own "
             "permissions (never for a real class)."
         )
+    problem = namespaces_problem(path)
+    if problem:
+        raise SandboxUnavailable(problem)
     return path
+
+
+USERNS_SETTINGS = (  # (sysctl, value that forbids unprivileged user namespaces, how to allow them)
+    ("kernel.apparmor_restrict_unprivileged_userns", "1",
+     "sudo sysctl -w kernel.apparmor_restrict_unprivileged_userns=0, or an AppArmor profile that lets bwrap use "
+     "userns"),
+    ("kernel.unprivileged_userns_clone", "0", "sudo sysctl -w kernel.unprivileged_userns_clone=1"),
+    ("user.max_user_namespaces", "0", "sudo sysctl -w user.max_user_namespaces=15000"),
+)
+_PROBED: dict[str, str] = {}
+
+
+def _sysctl(name: str) -> str | None:
+    try:
+        return Path("/proc/sys", *name.split(".")).read_text().strip()
+    except OSError:
+        return None
+
+
+def userns_message(error: str, read=_sysctl) -> str:
+    """One line saying why bubblewrap could not make its namespaces, naming the kernel setting to change."""
+    for name, forbids, fix in USERNS_SETTINGS:
+        if read(name) == forbids:
+            return (f"bubblewrap cannot create the sandbox's user namespace: this kernel sets {name} = {forbids}, "
+                    f"which forbids it for unprivileged users. Allow it ({fix}), or pass --unsafe to run student "
+                    "code unsandboxed (never for a real class).")
+    return (f"bubblewrap cannot create the sandbox's namespaces here ({error or 'no reason given'}). If this is a "
+            "container, allow user namespaces in it (e.g. run it with --privileged, or a seccomp profile that allows "
+            "clone(CLONE_NEWUSER)); or pass --unsafe (never for a real class).")
+
+
+def namespaces_problem(bwrap: str) -> str:
+    """'' if ``bwrap`` can make the sandbox's namespaces as the kernel's user, else one line saying why not (probed
+    once per process)."""
+    if bwrap not in _PROBED:
+        user = ["setpriv", f"--reuid={NOBODY}", f"--regid={NOBODY}", "--clear-groups", "--"] if _drops_privileges() \
+            else []
+        try:
+            proc = subprocess.run([*user, bwrap, "--unshare-all", "--die-with-parent", "--ro-bind", "/", "/",
+                                   "--proc", "/proc", "--dev", "/dev", "true"],
+                                  capture_output=True, text=True, timeout=30, cwd="/")
+            ok, error = proc.returncode == 0, (proc.stderr.strip().splitlines() or [""])[-1]
+        except (OSError, subprocess.TimeoutExpired) as exc:
+            ok, error = False, str(exc)
+        _PROBED[bwrap] = "" if ok else userns_message(error)
+    return _PROBED[bwrap]
 
 
 def _library_paths() -> list[Path]:

@@ -1,0 +1,137 @@
+"""scripts/setup.sh on a stock system Python, and the course run by an ordinary user.
+
+A copy of the course (its tracked files, readable by everyone) is set up the way a new user does
+it, with a Python that refuses ``pip install`` (PEP 668): Debian's ``/usr/bin/python3``. Its
+``.venv`` then grades the demo class as an ordinary user and as root, and runs the sandbox's own
+tests as that user.
+"""
+
+from __future__ import annotations
+
+import os
+import pwd
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from helpers import REPO
+
+pytestmark = pytest.mark.slow
+
+STOCK_PYTHON = Path("/usr/bin/python3")
+USER = "grasplab-student"
+
+
+def _externally_managed(python: Path) -> bool:
+    stdlib = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_path('stdlib'))"],
+                            capture_output=True, text=True, check=True).stdout.strip()
+    return (Path(stdlib) / "EXTERNALLY-MANAGED").is_file()
+
+
+def _ordinary_user() -> tuple[int, int, str]:
+    """(uid, gid, name) of a user without root: this one if it is not root, else a system user made for the test."""
+    if os.geteuid() != 0:
+        entry = pwd.getpwuid(os.geteuid())
+        return entry.pw_uid, entry.pw_gid, entry.pw_name
+    try:
+        entry = pwd.getpwnam(USER)
+    except KeyError:
+        subprocess.run(["useradd", "--system", "--no-create-home", "--shell", "/usr/sbin/nologin", USER], check=True)
+        entry = pwd.getpwnam(USER)
+    return entry.pw_uid, entry.pw_gid, entry.pw_name
+
+
+def _as_user(user: str, argv: list[str], **kwargs) -> subprocess.CompletedProcess:
+    prefix = ["runuser", "-u", user, "--"] if os.geteuid() == 0 else []
+    return subprocess.run([*prefix, *argv], capture_output=True, text=True, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory):
+    """A copy of the course set up by scripts/setup.sh with Debian's own Python: (folder, setup run)."""
+    assert STOCK_PYTHON.exists(), "this test needs Debian's or Ubuntu's own /usr/bin/python3"
+    base = tmp_path_factory.mktemp("stock")
+    base.chmod(0o755)
+    copy = base / "course"
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=REPO, capture_output=True,
+                           text=True, check=True).stdout.split("\n")
+    for name in filter(None, files):
+        source = REPO / name
+        if source.is_file():
+            (copy / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, copy / name)
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "PYTHON"))}
+    env["PATH"] = f"{STOCK_PYTHON.parent}:/usr/sbin:/sbin:/bin"  # python3 is the stock one
+    setup = subprocess.run(["./scripts/setup.sh"], cwd=copy, env=env, capture_output=True, text=True, timeout=1500)
+    subprocess.run(["chmod", "-R", "a+rX", str(copy)], check=True)
+    return copy, setup
+
+
+def test_setup_makes_a_venv_on_an_externally_managed_python(course):
+    """With a Python that refuses pip install (an EXTERNALLY-MANAGED stdlib), does setup.sh pass, and does .venv then
+    import grasplab from the course?"""
+    copy, setup = course
+    assert _externally_managed(STOCK_PYTHON)
+    refused = subprocess.run([str(STOCK_PYTHON), "-m", "pip", "install", "--dry-run", "wheel"],
+                             capture_output=True, text=True)
+    assert refused.returncode != 0 and "externally-managed-environment" in refused.stderr
+    assert setup.returncode == 0, setup.stderr[-3000:]
+    found = subprocess.run([str(copy / ".venv/bin/python"), "-c",
+                            "import grasplab, sys; print(grasplab.__file__); print(sys.prefix)"],
+                           capture_output=True, text=True, check=True).stdout.split()
+    assert Path(found[0]).is_relative_to(copy / "source") and Path(found[1]) == copy / ".venv"
+    assert (copy / ".setup-done").exists()
+
+
+def _grade(copy: Path, out: Path, user: str | None) -> bytes:
+    argv = [str(copy / ".venv/bin/python"), "-m", "autograder", "grade", "lab07_01", "--submissions",
+            str(copy / "autograder/assignments/lab07_01/demo/submissions"), "--out", str(out), "--workers", "2"]
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(out.parent / "home"), "MUJOCO_GL": "osmesa", "LANG": "C.UTF-8"}
+    proc = _as_user(user, argv, cwd=copy, env=env, timeout=900) if user else \
+        subprocess.run(argv, cwd=copy, env=env, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return (out / "grades.csv").read_bytes()
+
+
+def test_an_ordinary_user_grades_the_demo_as_root_does(course, tmp_path):
+    """Graded in the sandbox by an ordinary user, does the demo class get the very grades.csv it gets from root?"""
+    copy, setup = course
+    assert setup.returncode == 0, setup.stderr[-3000:]
+    uid, gid, name = _ordinary_user()
+    mine = tmp_path / "user"
+    (mine / "home").mkdir(parents=True)
+    os.chown(mine, uid, gid)
+    os.chown(mine / "home", uid, gid)
+    theirs = _grade(copy, mine / "out", name)
+    (tmp_path / "root" / "home").mkdir(parents=True)
+    ours = _grade(copy, tmp_path / "root" / "out", None)
+    assert theirs == ours
+    assert ours.count(b"\n") == 6  # the header and the five demo students
+
+
+def test_the_sandbox_holds_for_an_ordinary_user(course, tmp_path):
+    """Run by an ordinary user, do the sandbox's own tests (no network, no view of the course or its secret, memory
+    and process caps, rlimits) pass?"""
+    copy, setup = course
+    assert setup.returncode == 0, setup.stderr[-3000:]
+    uid, gid, name = _ordinary_user()
+    home = tmp_path / "home"
+    home.mkdir()
+    os.chown(tmp_path, uid, gid)
+    os.chown(home, uid, gid)
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(home), "MUJOCO_GL": "osmesa", "LANG": "C.UTF-8",
+           "TMPDIR": str(tmp_path)}
+    tests = "network or out_of_sight or writable or environment or rlimits or memory_bomb or fork_bomb or unprivileged"
+    proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                           "tests/test_sandbox.py", "-k", tests], cwd=copy, env=env, timeout=900)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
+    assert " passed" in proc.stdout and "skipped" not in proc.stdout, proc.stdout[-1000:]
+
+
+def test_stock_python_is_left_as_it_was(course):
+    """Did setup install nothing into the stock Python (grasplab is not importable from it)?"""
+    probe = subprocess.run([str(STOCK_PYTHON), "-c", "import grasplab"], capture_output=True, text=True,
+                           cwd="/", env={"PATH": "/usr/bin:/bin"})
+    assert probe.returncode != 0 and "No module named 'grasplab'" in probe.stderr
