@@ -2,6 +2,7 @@
 
     python -m autograder grade ASSIGNMENT --submissions DIR --out OUT [--course DIR] [--workers N] [--force]
                                           [--unsafe] [--timeout S] [--cell-timeout S]
+                                          [--scheduler tcp://HOST:8786 | --cluster slurm]
                                               sandboxed, parallel, resumable grading of a class
     python -m autograder demo [--out DIR] [--nbgrader]
                                               grade the bundled demo class (batch grader, or nbgrader autograde)
@@ -185,6 +186,10 @@ def main(argv: list[str] | None = None) -> int:
                          help="wall-clock seconds for one whole notebook (default: %(default)g)")
     p_grade.add_argument("--cell-timeout", type=float, default=Limits.cell_timeout_s, metavar="S",
                          help="wall-clock seconds for one cell (default: %(default)g)")
+    p_grade.add_argument("--scheduler", default=None, metavar="tcp://HOST:8786",
+                         help="grade on this Dask cluster instead of local processes (see the README)")
+    p_grade.add_argument("--cluster", choices=("slurm",), default=None,
+                         help="start Dask workers through dask-jobqueue (--workers of them)")
     p_quality = sub.add_parser("suggest-quality", help="suggest Code Quality scores in the gradebook (after autograde)")
     p_quality.add_argument("assignment", choices=known)
     p_quality.add_argument("--course", type=Path, default=_default_course() or REPO,
@@ -215,7 +220,8 @@ def main(argv: list[str] | None = None) -> int:
         course_root = (args.course or out / "course").resolve()
         return batch.grade(registry.get(args.assignment), args.submissions.resolve(), out, course_root=course_root,
                            workers=args.workers, force=args.force, unsafe=args.unsafe,
-                           limits=Limits(wall_s=args.timeout, cell_timeout_s=args.cell_timeout))
+                           limits=Limits(wall_s=args.timeout, cell_timeout_s=args.cell_timeout),
+                           scheduler=args.scheduler, cluster=args.cluster)
     return build_demo()
 
 

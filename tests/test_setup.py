@@ -38,13 +38,16 @@ def _ordinary_user() -> tuple[int, int, str]:
     try:
         entry = pwd.getpwnam(USER)
     except KeyError:
-        subprocess.run(["useradd", "--system", "--no-create-home", "--shell", "/usr/sbin/nologin", USER], check=True)
+        subprocess.run(["/usr/sbin/useradd", "--system", "--no-create-home", "--shell", "/usr/sbin/nologin", USER],
+                       check=True)
         entry = pwd.getpwnam(USER)
     return entry.pw_uid, entry.pw_gid, entry.pw_name
 
 
 def _as_user(user: str, argv: list[str], **kwargs) -> subprocess.CompletedProcess:
-    prefix = ["runuser", "-u", user, "--"] if os.geteuid() == 0 else []
+    entry = pwd.getpwnam(user)
+    prefix = (["/usr/bin/setpriv", f"--reuid={entry.pw_uid}", f"--regid={entry.pw_gid}", "--clear-groups", "--"]
+              if os.geteuid() == 0 else [])
     return subprocess.run([*prefix, *argv], capture_output=True, text=True, **kwargs)
 
 

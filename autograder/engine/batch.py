@@ -18,14 +18,13 @@ import os
 import shutil
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from multiprocessing import get_context
+from concurrent.futures import as_completed
 from pathlib import Path
 
 import nbformat
 
 from autograder.core.assignment import Assignment
-from autograder.engine import assemble, feedback, outputs, quality
+from autograder.engine import assemble, executor, feedback, outputs, quality
 from autograder.engine.intake import Entry, discover
 from autograder.engine.sandbox import Limits, SandboxUnavailable, require_bwrap
 
@@ -35,11 +34,14 @@ def csv_columns(assignment: Assignment) -> tuple[str, ...]:
     return ("student_id", *(c.name for c in assignment.auto_criteria), "quality", "total", "status", "message")
 
 
-def _grade_in_worker(*args) -> dict:
-    """Grade one student in a pool process (the parent never imports the kernel runner)."""
+def _grade_in_worker(bundle: str, assignment_id: str, *args) -> dict:
+    """Grade one student in a pool process or on a Dask worker, if its course bundle is ``bundle`` (the parent
+    never imports the kernel runner)."""
+    from autograder.engine.executor import check_bundle
     from autograder.engine.worker import grade_one
 
-    return grade_one(*args)
+    check_bundle(assignment_id, bundle)
+    return grade_one(assignment_id, *args)
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -211,13 +213,18 @@ def _finish(assignment: Assignment, out: Path, root: Path, payload: dict,
 
 
 def grade(assignment: Assignment, submissions: Path, out: Path, *, course_root: Path, workers: int, force: bool,
-          unsafe: bool, limits: Limits | None = None) -> int:
-    """Grade every submission of ``assignment`` in ``submissions`` into ``out``; 0 when every student got a row."""
+          unsafe: bool, limits: Limits | None = None, scheduler: str | None = None, cluster: str | None = None) -> int:
+    """Grade every submission of ``assignment`` in ``submissions`` into ``out``; 0 when every student got a row.
+
+    The submissions are graded by a local pool of ``workers`` processes, or on the Dask cluster whose scheduler is
+    ``scheduler`` (or a dask-jobqueue ``cluster``); either way this process alone writes the results.
+    """
     limits = limits or Limits()
+    on_cluster = scheduler is not None or cluster is not None
     if unsafe:
         print("WARNING: --unsafe: student code runs WITHOUT a sandbox, with your permissions, network and files. "
               "Use this only for code you trust.", file=sys.stderr)
-    else:
+    elif not on_cluster:  # a cluster's workers are checked when they join
         try:
             require_bwrap()
         except SandboxUnavailable as exc:
@@ -227,20 +234,30 @@ def grade(assignment: Assignment, submissions: Path, out: Path, *, course_root: 
     results_dir = out / "results"
     done = {p.stem for p in results_dir.glob("*.json")} if results_dir.is_dir() else set()
     todo = [e for e in entries if force or e.student_id not in done]
-    print(f"grading {len(todo)} of {len(entries)} submissions with {workers} workers "
+    where = f"on the Dask cluster at {scheduler or cluster}" if on_cluster else f"with {workers} workers"
+    print(f"grading {len(todo)} of {len(entries)} submissions {where} "
           f"({len(entries) - len(todo)} already graded)", file=sys.stderr, flush=True)
     progress = Progress(len(todo))
-    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=get_context("spawn")) as pool:
-        futures = {pool.submit(_grade_in_worker, assignment.id, e.student_id,
-                               nbformat.writes(e.notebook) if e.notebook else None, e.message, limits, not unsafe): e
-                   for e in todo}
-        from autograder.engine import gradebook
+    bundle = executor.bundle_digest(assignment.id)
+    pool_of = (executor.dask(scheduler, cluster=cluster, workers=workers, require_sandbox=not unsafe) if on_cluster
+               else executor.local(workers))
+    try:
+        with pool_of as pool:
+            futures = {pool.submit(_grade_in_worker, bundle, assignment.id, e.student_id,
+                                   nbformat.writes(e.notebook) if e.notebook else None, e.message, limits,
+                                   not unsafe): e
+                       for e in todo}
+            from autograder.engine import gradebook
 
-        gradebook.ensure_assignment(course_root, assignment)  # while the workers start; before the first result
-        for future in as_completed(futures):
-            result = _finish(assignment, out, course_root, future.result(), futures[future].notebook)
-            progress.step(f"{result['student_id']}: {result['autograded']:g}/{assignment.auto_points:g} "
-                          f"{result['status']}")
+            gradebook.ensure_assignment(course_root, assignment)  # while the workers start; before the first result
+            for future in as_completed(futures):
+                result = _finish(assignment, out, course_root, future.result(), futures[future].notebook)
+                progress.step(f"{result['student_id']}: {result['autograded']:g}/{assignment.auto_points:g} "
+                              f"{result['status']}")
+    except (executor.BundleMismatch, executor.ClusterUnavailable, SandboxUnavailable) as exc:
+        progress.close()
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     progress.close()
     results = []
     for e in entries:

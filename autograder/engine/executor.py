@@ -1,0 +1,159 @@
+"""Where grading tasks run: a local process pool, or a Dask cluster, behind one ``concurrent.futures`` interface.
+
+With no scheduler, tasks run in a pool of local processes (the default). With
+``--scheduler tcp://HOST:8786`` they run on a Dask cluster, through
+``distributed.Client(...).get_executor()``; each task asks for one ``sandbox`` resource, so a
+worker started with ``--nthreads 1 --resources sandbox=1`` grades one submission at a time.
+``--cluster slurm`` starts the workers through dask-jobqueue instead.
+
+A task carries the digest of the course bundle it was made for (:func:`bundle_digest`: the
+instructor notebook, the assignment package and the ``grasplab`` library). A worker whose own
+bundle differs refuses it (:class:`BundleMismatch`), so no student is graded against another
+version of the course. A worker plugin checks at start-up that the worker can sandbox
+(bubblewrap and user namespaces); :func:`sandbox_report` says which workers cannot.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import os
+from collections.abc import Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor
+from functools import cache
+from multiprocessing import get_context
+from pathlib import Path
+
+import grasplab
+from autograder.core import registry
+from autograder.core.assignment import Assignment
+
+SANDBOX_RESOURCE = "sandbox"
+
+
+class BundleMismatch(RuntimeError):
+    """A worker holds another version of the course than the coordinator; the message names both digests."""
+
+
+class ClusterUnavailable(RuntimeError):
+    """The Dask scheduler cannot be reached, or Dask is not installed; the message says what to do."""
+
+
+def _bundle_files(assignment: Assignment) -> list[tuple[str, Path]]:
+    package = assignment.root / assignment.package.replace(".", "/")
+    library = Path(grasplab.__file__).resolve().parent
+    files = [("notebook", assignment.source)]
+    files += [(f"package/{p.relative_to(package)}", p) for p in sorted(package.rglob("*"))
+              if p.is_file() and "__pycache__" not in p.parts and "demo" not in p.relative_to(package).parts]
+    files += [(f"grasplab/{p.relative_to(library)}", p) for p in sorted(library.rglob("*"))
+              if p.is_file() and "__pycache__" not in p.parts]
+    return files
+
+
+@cache
+def bundle_digest(assignment_id: str) -> str:
+    """sha256 of what grading ``assignment_id`` depends on here: the instructor notebook, the assignment package
+    (its demo class left out) and the grasplab library, file names included."""
+    digest = hashlib.sha256()
+    for name, path in _bundle_files(registry.get(assignment_id)):
+        digest.update(name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def check_bundle(assignment_id: str, expected: str) -> None:
+    """Refuse to grade when this machine's bundle of ``assignment_id`` is not the coordinator's."""
+    mine = bundle_digest(assignment_id)
+    if mine != expected:
+        raise BundleMismatch(
+            f"worker {os.uname().nodename} (pid {os.getpid()}) holds another version of {assignment_id}: its course "
+            f"bundle is {mine[:12]}, the coordinator's is {expected[:12]}. Install the same course checkout and "
+            "grasplab on every worker (see the README, 'Grading on a Dask cluster'), then grade again.")
+
+
+def sandbox_problem() -> str:
+    """'' if this machine can sandbox student code, else why not (run on each worker)."""
+    from autograder.engine.sandbox import SandboxUnavailable, require_bwrap
+
+    try:
+        require_bwrap()
+    except SandboxUnavailable as exc:
+        return str(exc)
+    return ""
+
+
+try:
+    from distributed.diagnostics.plugin import WorkerPlugin
+except ImportError:  # Dask is optional: only grading on a cluster needs it
+    WorkerPlugin = object
+
+
+class SandboxCheck(WorkerPlugin):
+    """A Dask worker plugin: at start-up the worker checks that it can sandbox, and keeps the answer."""
+
+    name = "grasplab-sandbox-check"
+
+    def setup(self, worker) -> None:
+        worker.grasplab_sandbox_problem = sandbox_problem()
+
+
+def _worker_problem(dask_worker=None) -> str:
+    problem = getattr(dask_worker, "grasplab_sandbox_problem", None)
+    return sandbox_problem() if problem is None else problem
+
+
+def sandbox_report(client) -> dict[str, str]:
+    """address -> why that worker cannot sandbox, for each worker of the cluster that cannot."""
+    answers = client.run(_worker_problem)
+    return {address: problem for address, problem in answers.items() if problem}
+
+
+@contextlib.contextmanager
+def local(workers: int) -> Iterator[Executor]:
+    """A pool of ``workers`` local processes (spawned: no state of the coordinator is shared)."""
+    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=get_context("spawn")) as pool:
+        yield pool
+
+
+@contextlib.contextmanager
+def dask(scheduler: str | None = None, *, cluster: str | None = None, workers: int = 1,
+         require_sandbox: bool = True) -> Iterator[Executor]:
+    """An executor on a Dask cluster: the scheduler at ``scheduler``, or a dask-jobqueue ``cluster`` ('slurm').
+
+    Raises ClusterUnavailable if Dask is missing or the scheduler does not answer, and
+    SandboxUnavailable (naming each worker) if a worker cannot sandbox while ``require_sandbox``.
+    """
+    try:
+        from distributed import Client
+    except ImportError as exc:
+        raise ClusterUnavailable("grading on a cluster needs Dask: pip install 'distributed>=2024.1'") from exc
+    managed = None
+    if cluster is not None:
+        if cluster != "slurm":
+            raise ClusterUnavailable(f"unknown --cluster {cluster!r}: the one supported is 'slurm'")
+        try:
+            from dask_jobqueue import SLURMCluster
+        except ImportError as exc:
+            raise ClusterUnavailable("--cluster slurm needs dask-jobqueue: pip install dask-jobqueue") from exc
+        managed = SLURMCluster(cores=1, processes=1, memory="6GB",
+                               worker_extra_args=["--nthreads", "1", "--resources", f"{SANDBOX_RESOURCE}=1"])
+        managed.scale(workers)
+        scheduler = managed
+    try:
+        client = Client(scheduler, timeout="30s")
+    except OSError as exc:
+        raise ClusterUnavailable(f"no Dask scheduler answers at {scheduler}: start one with 'dask scheduler', "
+                                 f"or grade without --scheduler ({exc})") from exc
+    try:
+        client.register_plugin(SandboxCheck())
+        if require_sandbox:
+            from autograder.engine.sandbox import SandboxUnavailable
+
+            problems = sandbox_report(client)
+            if problems:
+                raise SandboxUnavailable("these Dask workers cannot sandbox student code: " + "; ".join(
+                    f"{address}: {problem}" for address, problem in sorted(problems.items())))
+        yield client.get_executor(resources={SANDBOX_RESOURCE: 1}, pure=False)
+    finally:
+        client.close()
+        if managed is not None:
+            managed.close()
