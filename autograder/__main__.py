@@ -161,7 +161,16 @@ def _default_course() -> Path | None:
     return Path(value) if value else None
 
 
+def _tools_on_path() -> None:
+    """Put this Python's own scripts folder first on PATH, so that a course run as ``.venv/bin/python -m autograder``
+    without activating the environment still finds the commands nbgrader calls (``alembic``)."""
+    scripts = str(Path(sys.executable).parent)
+    if scripts not in os.environ.get("PATH", "").split(os.pathsep):
+        os.environ["PATH"] = os.pathsep.join([scripts, os.environ.get("PATH", "")])
+
+
 def main(argv: list[str] | None = None) -> int:
+    _tools_on_path()
     parser = argparse.ArgumentParser(prog="python -m autograder", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 
 import nbformat
 import pytest
@@ -85,7 +86,7 @@ print("PROBE" + json.dumps(out))
 '''
 
 
-HOST_MARKER = "/tmp/grasplab-host-marker"
+HOST_MARKER = f"/tmp/grasplab-host-marker-{os.getuid()}"  # one per user: an ordinary user runs these too
 
 
 def _run(code: str, limits: Limits | None = None) -> runner.RunResult:

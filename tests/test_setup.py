@@ -12,6 +12,7 @@ import os
 import pwd
 import shutil
 import subprocess
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -52,10 +53,10 @@ def _as_user(user: str, argv: list[str], **kwargs) -> subprocess.CompletedProces
 
 
 @pytest.fixture(scope="module")
-def course(tmp_path_factory):
+def course():
     """A copy of the course set up by scripts/setup.sh with Debian's own Python: (folder, setup run)."""
     assert STOCK_PYTHON.exists(), "this test needs Debian's or Ubuntu's own /usr/bin/python3"
-    base = tmp_path_factory.mktemp("stock")
+    base = Path(tempfile.mkdtemp(prefix="grasplab-stock-", dir="/tmp"))  # pytest's own folders are root's only
     base.chmod(0o755)
     copy = base / "course"
     files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=REPO, capture_output=True,
@@ -69,7 +70,17 @@ def course(tmp_path_factory):
     env["PATH"] = f"{STOCK_PYTHON.parent}:/usr/sbin:/sbin:/bin"  # python3 is the stock one
     setup = subprocess.run(["./scripts/setup.sh"], cwd=copy, env=env, capture_output=True, text=True, timeout=1500)
     subprocess.run(["chmod", "-R", "a+rX", str(copy)], check=True)
-    return copy, setup
+    yield copy, setup
+    shutil.rmtree(base, ignore_errors=True)
+
+
+@pytest.fixture
+def open_tmp():
+    """A folder under /tmp that an ordinary user can reach (pytest's tmp_path is root's only)."""
+    path = Path(tempfile.mkdtemp(prefix="grasplab-user-", dir="/tmp"))
+    path.chmod(0o755)
+    yield path
+    shutil.rmtree(path, ignore_errors=True)
 
 
 def test_setup_makes_a_venv_on_an_externally_managed_python(course):
@@ -98,34 +109,34 @@ def _grade(copy: Path, out: Path, user: str | None) -> bytes:
     return (out / "grades.csv").read_bytes()
 
 
-def test_an_ordinary_user_grades_the_demo_as_root_does(course, tmp_path):
+def test_an_ordinary_user_grades_the_demo_as_root_does(course, open_tmp):
     """Graded in the sandbox by an ordinary user, does the demo class get the very grades.csv it gets from root?"""
     copy, setup = course
     assert setup.returncode == 0, setup.stderr[-3000:]
     uid, gid, name = _ordinary_user()
-    mine = tmp_path / "user"
+    mine = open_tmp / "user"
     (mine / "home").mkdir(parents=True)
     os.chown(mine, uid, gid)
     os.chown(mine / "home", uid, gid)
     theirs = _grade(copy, mine / "out", name)
-    (tmp_path / "root" / "home").mkdir(parents=True)
-    ours = _grade(copy, tmp_path / "root" / "out", None)
+    (open_tmp / "root" / "home").mkdir(parents=True)
+    ours = _grade(copy, open_tmp / "root" / "out", None)
     assert theirs == ours
     assert ours.count(b"\n") == 6  # the header and the five demo students
 
 
-def test_the_sandbox_holds_for_an_ordinary_user(course, tmp_path):
+def test_the_sandbox_holds_for_an_ordinary_user(course, open_tmp):
     """Run by an ordinary user, do the sandbox's own tests (no network, no view of the course or its secret, memory
     and process caps, rlimits) pass?"""
     copy, setup = course
     assert setup.returncode == 0, setup.stderr[-3000:]
     uid, gid, name = _ordinary_user()
-    home = tmp_path / "home"
+    home = open_tmp / "home"
     home.mkdir()
-    os.chown(tmp_path, uid, gid)
+    os.chown(open_tmp, uid, gid)
     os.chown(home, uid, gid)
     env = {"PATH": "/usr/bin:/bin", "HOME": str(home), "MUJOCO_GL": "osmesa", "LANG": "C.UTF-8",
-           "TMPDIR": str(tmp_path)}
+           "TMPDIR": str(open_tmp)}
     tests = "network or out_of_sight or writable or environment or rlimits or memory_bomb or fork_bomb or unprivileged"
     proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",
                            "tests/test_sandbox.py", "-k", tests], cwd=copy, env=env, timeout=900)

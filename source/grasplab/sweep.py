@@ -16,6 +16,7 @@ import multiprocessing
 import os
 import sys
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from typing import NamedTuple
 
 import mujoco
@@ -154,19 +155,26 @@ def observe_pick(model: mujoco.MjModel, data: mujoco.MjData, controller, pick: C
 
 
 def run_sweep(trial: Callable[[TrialSpec], TrialResult], specs: Sequence[TrialSpec], *, workers: int | None = None,
-              progress: bool = True) -> list[TrialResult]:
+              progress: bool = True, executor: Executor | None = None) -> list[TrialResult]:
     """Run ``trial`` on every spec, on ``workers`` processes (default: every core), in the specs' order.
 
     The workers are forked, so ``trial`` may be a function defined in a notebook cell. Where processes
-    cannot fork (Windows), the sweep runs on one core.
+    cannot fork (Windows), the sweep runs on one core. An ``executor`` (any ``concurrent.futures``
+    executor: a process pool, or a Dask cluster's ``Client.get_executor()``) runs the trials
+    instead, and ``workers`` is then not used; its trials must be importable functions.
     """
-    workers = workers or os.cpu_count() or 1
-    if "fork" not in multiprocessing.get_all_start_methods():
-        workers = 1
-    pool = multiprocessing.get_context("fork").Pool(workers) if workers > 1 else None
+    if executor is not None:
+        stream = executor.map(trial, specs)
+    else:
+        workers = workers or os.cpu_count() or 1
+        if "fork" not in multiprocessing.get_all_start_methods():
+            workers = 1
+    pool = multiprocessing.get_context("fork").Pool(workers) if executor is None and workers > 1 else None
     results: list[TrialResult] = []
     with pool or contextlib.nullcontext():
-        stream = pool.imap(trial, specs, chunksize=max(1, len(specs) // (20 * workers))) if pool else map(trial, specs)
+        if executor is None:
+            stream = (pool.imap(trial, specs, chunksize=max(1, len(specs) // (20 * workers))) if pool
+                      else map(trial, specs))
         for result in stream:
             results.append(result)
             _progress(len(results), len(specs), progress)

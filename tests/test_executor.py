@@ -1,0 +1,190 @@
+"""autograder.engine.executor: grading and the robustness sweep on a Dask cluster, as on the local pool.
+
+A real cluster runs on 127.0.0.1: ``dask scheduler`` and two ``dask worker`` processes (one
+thread and one ``sandbox`` resource each), started as subprocesses from this checkout.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from autograder.core import registry
+from autograder.engine import executor
+from helpers import REPO
+
+pytestmark = pytest.mark.slow
+
+LAB = registry.get("lab07_01")
+DASK = Path(sys.executable).parent / "dask"
+
+
+class Cluster:
+    """A scheduler and workers on this machine, each a subprocess, with ``root`` on their Python path."""
+
+    def __init__(self, base: Path, root: Path = REPO) -> None:
+        self.base, self.root = base, root
+        self.file = base / "scheduler.json"
+        self.env = dict(os.environ, PYTHONPATH=str(root), DASK_DISTRIBUTED__WORKER__DAEMON="False")
+        self.scheduler = subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                           "--scheduler-file", str(self.file), "--no-dashboard"], env=self.env,
+                                          stdout=subprocess.DEVNULL, stderr=open(base / "scheduler.log", "w"))
+        deadline = time.monotonic() + 60
+        while not self.file.exists() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        self.address = json.loads(self.file.read_text())["address"]
+        self.workers: list[subprocess.Popen] = []
+
+    def add_worker(self, name: str, root: Path | None = None) -> subprocess.Popen:
+        env = dict(self.env, PYTHONPATH=str(root or self.root))
+        worker = subprocess.Popen([str(DASK), "worker", "--scheduler-file", str(self.file), "--nthreads", "1",
+                                   "--nworkers", "1", "--resources", "sandbox=1", "--no-dashboard", "--name", name],
+                                  env=env, cwd=str(root or self.root), stdout=subprocess.DEVNULL,
+                                  stderr=open(self.base / f"{name}.log", "w"), start_new_session=True)
+        self.workers.append(worker)
+        return worker
+
+    def wait_for(self, n: int) -> None:
+        from distributed import Client
+
+        with Client(self.address, timeout="30s") as client:
+            client.wait_for_workers(n, timeout=120)
+
+    def close(self) -> None:
+        for process in [*self.workers, self.scheduler]:
+            if process.poll() is None:
+                try:
+                    os.killpg(process.pid, signal.SIGKILL) if process in self.workers else process.kill()
+                except OSError:
+                    pass
+            process.wait(30)
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A scheduler and two workers on 127.0.0.1."""
+    made = Cluster(tmp_path_factory.mktemp("dask"))
+    try:
+        made.add_worker("w1")
+        made.add_worker("w2")
+        made.wait_for(2)
+        yield made
+    finally:
+        made.close()
+
+
+@pytest.fixture(scope="module")
+def a_class(tmp_path_factory):
+    """The demo class plus 10 mutants of Lab 07-01, as submissions."""
+    folder = tmp_path_factory.mktemp("class")
+    for path in LAB.demo_dir.glob("*.ipynb"):
+        shutil.copy(path, folder / path.name)
+    for mutant in LAB.mutants[:10]:
+        LAB.write_submission(mutant, folder / f"{mutant.name}.ipynb")
+    assert len(list(folder.glob("*.ipynb"))) == 15
+    return folder
+
+
+def _grade(submissions: Path, out: Path, *extra: str, wait: bool = True):
+    command = [sys.executable, "-m", "autograder", "grade", LAB.id, "--submissions", str(submissions), "--out",
+               str(out), "--course", str(out.parent / f"{out.name}-course"), *extra]
+    if not wait:
+        return subprocess.Popen(command, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.run(command, cwd=REPO, capture_output=True, text=True, timeout=1500)
+
+
+@pytest.fixture(scope="module")
+def local_grades(a_class, tmp_path_factory):
+    """The class graded by the local pool: its grades.csv."""
+    out = tmp_path_factory.mktemp("local") / "out"
+    proc = _grade(a_class, out, "--workers", "2")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return (out / "grades.csv").read_bytes()
+
+
+def test_the_cluster_grades_byte_for_byte_as_the_local_pool(cluster, a_class, local_grades, tmp_path):
+    """Graded through --scheduler on two Dask workers, are the demo class and 10 mutants given the very grades.csv
+    of the local pool?"""
+    proc = _grade(a_class, tmp_path / "out", "--scheduler", cluster.address)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "on the Dask cluster at" in proc.stderr
+    assert (tmp_path / "out" / "grades.csv").read_bytes() == local_grades
+
+
+def test_a_lost_worker_loses_no_grade_and_writes_none_twice(cluster, a_class, local_grades, tmp_path):
+    """When one worker is killed mid-run (and a new one joins), is every student still graded exactly once, with the
+    same grades as the local pool?"""
+    out = tmp_path / "out"
+    run = _grade(a_class, out, "--scheduler", cluster.address, wait=False)
+    deadline = time.monotonic() + 600
+    while len(list((out / "results").glob("*.json"))) < 3 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    victim = cluster.workers[0]
+    os.killpg(victim.pid, signal.SIGKILL)
+    cluster.add_worker("w3")
+    _, stderr = run.communicate(timeout=1500)
+    assert run.returncode == 0, stderr[-3000:]
+    assert (out / "grades.csv").read_bytes() == local_grades
+    students = re.findall(r"\): (\S+): [\d.]+/90 ", stderr)
+    assert sorted(students) == sorted(p.stem for p in a_class.glob("*.ipynb")), "a student graded twice or never"
+
+
+def test_a_worker_with_another_bundle_is_refused(tmp_path, a_class):
+    """Does a worker whose course differs (one byte of the instructor notebook) refuse the task, and the grader stop
+    with a message that names the mismatch and what to do?"""
+    copy = tmp_path / "course"
+    shutil.copytree(REPO, copy, ignore=shutil.ignore_patterns(".git", ".venv", "out", "__pycache__", "*.egg-info"))
+    notebook = copy / LAB.source.relative_to(REPO)
+    notebook.write_bytes(notebook.read_bytes().replace(b"Lab 07-01", b"Lab 07-0I", 1))
+    other = Cluster(tmp_path, root=copy)
+    try:
+        other.add_worker("stale", root=copy)
+        other.wait_for(1)
+        proc = _grade(a_class, tmp_path / "out", "--scheduler", other.address)
+    finally:
+        other.close()
+    assert proc.returncode == 2, proc.stderr[-3000:]
+    line = next(line for line in proc.stderr.splitlines() if line.startswith("error:"))
+    digest = executor.bundle_digest(LAB.id)[:12]
+    assert "holds another version of lab07_01" in line and digest in line and "same course checkout" in line
+
+
+def test_the_sweep_on_the_cluster_counts_as_the_local_run(cluster):
+    """Run on the cluster, does the reference's robustness sweep give, per approach, the success counts of a local
+    run with the same seed?"""
+    from distributed import Client
+
+    from autograder.assignments.lab07_01_extensions.study import reference_sweep
+
+    local = reference_sweep(1, seed=3, workers=2)
+    with Client(cluster.address, timeout="30s") as client:
+        remote = reference_sweep(1, seed=3, executor=client.get_executor())
+
+    def counts(results):
+        return {a: sum(r.success for r in results if r.approach == a) for a in {r.approach for r in results}}
+
+    assert counts(remote) == counts(local) and len(remote) == len(local) == 36
+    assert remote == local
+
+
+def test_a_cluster_that_does_not_answer_is_said(a_class, tmp_path):
+    """Does grading against a scheduler that is not there stop with one line saying how to start one?"""
+    proc = _grade(a_class, tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9")
+    assert proc.returncode == 2
+    assert any(line.startswith("error: no Dask scheduler answers") for line in proc.stderr.splitlines()), proc.stderr
+
+
+def test_grades_csv_has_every_student_once(local_grades, a_class):
+    """Does the local run's grades.csv hold each submission of the class exactly once?"""
+    rows = list(csv.DictReader(local_grades.decode().splitlines()))
+    assert sorted(r["student_id"] for r in rows) == sorted(p.stem for p in a_class.glob("*.ipynb"))
