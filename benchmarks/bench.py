@@ -11,6 +11,8 @@ Sections (the JSON keys):
   environment keeps its stock ``Execute`` preprocessor): ``speedup``. The course's
   ``nbgrader autograde`` itself grades through the sandboxed pipeline one submission at a time;
   the batch grader against it is ``speedup_vs_sandboxed_nbgrader``;
+  ``dask_overhead`` is ours through a localhost Dask cluster (as many one-thread workers as the
+  local pool has processes) over ours on the local pool, per submission (goal: at most 1.15);
 - ``grading_extensions``: the same three on 10 submissions of the extensions (their mutants);
 - ``sweep``: reference top-grasp picks over randomized scenes, on every core;
 - ``notebook``: executing the instructor notebook top to bottom, and its first cell's imports.
@@ -230,7 +232,7 @@ def _nbgrader_autograde(submissions: Path, work: Path, assignment_id: str, *,
     return elapsed, scores, bool(graded) and all(_checked_in_kernel(nb) for nb in graded)
 
 
-def _ours(submissions: Path, work: Path, assignment_id: str) -> tuple[float, dict]:
+def _ours(submissions: Path, work: Path, assignment_id: str, *extra: str) -> tuple[float, dict]:
     import csv
 
     from autograder.engine import gradebook
@@ -239,7 +241,7 @@ def _ours(submissions: Path, work: Path, assignment_id: str) -> tuple[float, dic
     gradebook.ensure_assignment(work / "course", lab)  # the same generate_assignment the nbgrader runs did untimed
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "autograder", "grade", lab.id, "--submissions", str(submissions),
-                           "--out", str(work / "out"), "--course", str(work / "course")],
+                           "--out", str(work / "out"), "--course", str(work / "course"), *extra],
                           cwd=REPO, capture_output=True, text=True)
     elapsed = time.perf_counter() - start
     if proc.returncode != 0:
@@ -248,10 +250,38 @@ def _ours(submissions: Path, work: Path, assignment_id: str) -> tuple[float, dic
     return elapsed, {r["student_id"]: {c: float(r[c]) for c in lab.points_by_criterion()} for r in rows}
 
 
-def bench_grading(repeat: int, size: int, assignment_id: str = "lab07_01") -> dict:
+class _LocalCluster:
+    """``dask scheduler`` and ``workers`` one-thread ``dask worker`` processes on 127.0.0.1 (started untimed)."""
+
+    def __init__(self, base: Path, workers: int) -> None:
+        dask = Path(sys.executable).parent / "dask"
+        env = dict(os.environ, PYTHONPATH=str(REPO))
+        file = base / "scheduler.json"
+        self.processes = [subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                            "--scheduler-file", str(file), "--no-dashboard"], env=env,
+                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+        while not file.exists():
+            time.sleep(0.2)
+        self.address = json.loads(file.read_text())["address"]
+        self.processes += [subprocess.Popen([str(dask), "worker", self.address, "--nthreads", "1", "--resources",
+                                             "sandbox=1", "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
+                                            stderr=subprocess.DEVNULL) for _ in range(workers)]
+        from distributed import Client
+
+        with Client(self.address, timeout="30s") as client:
+            client.wait_for_workers(workers, timeout=120)
+
+    def close(self) -> None:
+        for process in self.processes[::-1]:
+            process.terminate()
+            process.wait(30)
+
+
+def bench_grading(repeat: int, size: int, assignment_id: str = "lab07_01", dask: bool = False) -> dict:
     """Seconds per submission of one class of ``assignment_id``: plain (in-kernel) nbgrader, the sandboxed nbgrader
-    autograde, and ours."""
-    plain, sandboxed, ours, identical = [], [], [], True
+    autograde, and ours; with ``dask``, ours through a localhost Dask cluster too, at as many workers as the local
+    pool (``dask_overhead``: its seconds per submission over the local pool's)."""
+    plain, sandboxed, ours, identical, on_dask = [], [], [], True, []
     plain_in_kernel, sandboxed_in_kernel = True, False
     with tempfile.TemporaryDirectory(prefix="grasplab-bench-") as tmp:
         submissions = Path(tmp) / "class"
@@ -264,13 +294,27 @@ def bench_grading(repeat: int, size: int, assignment_id: str = "lab07_01") -> di
             plain_in_kernel &= k_plain
             sandboxed_in_kernel |= k_boxed
             t_ours, s_ours = _ours(submissions, Path(tmp) / f"ours{i}", assignment_id)
+            if dask:
+                cluster = _LocalCluster(Path(tmp) / f"cluster{i}", os.cpu_count() or 1)
+                try:
+                    t_dask, s_dask = _ours(submissions, Path(tmp) / f"dask{i}", assignment_id, "--scheduler",
+                                           cluster.address)
+                finally:
+                    cluster.close()
+                on_dask.append(t_dask / len(names))
+                identical &= s_dask == s_ours
             plain.append(t_plain / len(names))
             sandboxed.append(t_boxed / len(names))
             ours.append(t_ours / len(names))
             identical &= s_plain == s_ours == s_boxed and sorted(s_plain) == sorted(names)
     speedups = [p / o for p, o in zip(plain, ours, strict=True)]
     vs_sandboxed = [b / o for b, o in zip(sandboxed, ours, strict=True)]
-    return {"plain_nbgrader_s_per_submission": statistics.median(plain),
+    extra = {}
+    if dask:
+        overhead = [d / o for d, o in zip(on_dask, ours, strict=True)]
+        extra = {"dask_s_per_submission": statistics.median(on_dask), "dask_overhead": statistics.median(overhead),
+                 "dask_s_per_submission_spread": spread(on_dask), "dask_overhead_spread": spread(overhead)}
+    return {**extra, "plain_nbgrader_s_per_submission": statistics.median(plain),
             "sandboxed_nbgrader_s_per_submission": statistics.median(sandboxed),
             "ours_s_per_submission": statistics.median(ours), "speedup": statistics.median(speedups),
             "speedup_vs_sandboxed_nbgrader": statistics.median(vs_sandboxed),
@@ -390,7 +434,7 @@ def main(argv: list[str] | None = None) -> int:
     runners = {
         "pick": lambda: bench_pick(repeat),
         "render": lambda: bench_render(repeat, 5 if args.quick else 30),
-        "grading": lambda: bench_grading(repeat, 2 if args.quick else 10, "lab07_01"),
+        "grading": lambda: bench_grading(repeat, 2 if args.quick else 10, "lab07_01", dask=True),
         "grading_extensions": lambda: bench_grading(repeat, 2 if args.quick else 10, "lab07_01_extensions"),
         "sweep": lambda: bench_sweep(repeat, 8 if args.quick else 1000),
         "notebook": lambda: bench_notebook(repeat),

@@ -20,7 +20,8 @@ KEYS = {
     "pick": {"raw_step_us", "trial_us_per_step", "overhead_ratio"},
     "render": {"osmesa_ms_per_frame_640x480", "egl_ms_per_frame_640x480"},
     "grading": {"plain_nbgrader_s_per_submission", "sandboxed_nbgrader_s_per_submission", "ours_s_per_submission",
-                "speedup", "speedup_vs_sandboxed_nbgrader", "identical_scores"},
+                "speedup", "speedup_vs_sandboxed_nbgrader", "identical_scores", "dask_s_per_submission",
+                "dask_overhead"},
     "grading_extensions": {"plain_nbgrader_s_per_submission", "sandboxed_nbgrader_s_per_submission",
                            "ours_s_per_submission", "speedup", "speedup_vs_sandboxed_nbgrader", "identical_scores"},
     "sweep": {"trials", "trials_per_s"},
@@ -68,5 +69,8 @@ def test_values_are_sane(report):
     notebook = data["notebook"]
     assert notebook["reference_exec_s"] > notebook["import_s"] > 0 and notebook["frames"] >= 4
     assert "grading.speedup " in table and "grading.speedup_vs_sandboxed_nbgrader " in table
+    assert data["grading"]["dask_overhead"] == pytest.approx(
+        data["grading"]["dask_s_per_submission"] / data["grading"]["ours_s_per_submission"], rel=1e-9)
+    assert "grading.dask_overhead " in table
     assert "grading_extensions.speedup " in table
     assert "written to" in table

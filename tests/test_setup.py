@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import pwd
+import re
 import shutil
 import subprocess
 import tempfile
@@ -141,7 +142,27 @@ def test_the_sandbox_holds_for_an_ordinary_user(course, open_tmp):
     proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",
                            "tests/test_sandbox.py", "-k", tests], cwd=copy, env=env, timeout=900)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
-    assert " passed" in proc.stdout and "skipped" not in proc.stdout, proc.stdout[-1000:]
+    summary = proc.stdout.strip().splitlines()[-1]
+    assert re.fullmatch(r"=* ?\d+ passed(, \d+ deselected)? in .*", summary), summary
+
+
+def test_the_browser_tests_pass_for_an_ordinary_user(course, open_tmp):
+    """Run by an ordinary user from the stock Python's .venv, do the browser tests (JupyterLab and Chromium, the
+    solved notebook, the blank release, the feedback page) pass?"""
+    copy, setup = course
+    assert setup.returncode == 0, setup.stderr[-3000:]
+    uid, gid, name = _ordinary_user()
+    home = open_tmp / "home"
+    home.mkdir()
+    os.chown(open_tmp, uid, gid)
+    os.chown(home, uid, gid)
+    env = {"PATH": f"{copy / '.venv/bin'}:/usr/bin:/bin", "HOME": str(home), "MUJOCO_GL": "osmesa",
+           "LANG": "C.UTF-8", "TMPDIR": str(open_tmp)}
+    proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                           "tests/test_browser.py"], cwd=copy, env=env, timeout=1200)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
+    summary = proc.stdout.strip().splitlines()[-1]
+    assert re.fullmatch(r"=* ?\d+ passed in .*", summary), summary  # nothing skipped, failed or in error
 
 
 def test_stock_python_is_left_as_it_was(course):
