@@ -46,6 +46,16 @@ def _ordinary_user() -> tuple[int, int, str]:
     return entry.pw_uid, entry.pw_gid, entry.pw_name
 
 
+def _user_with_home(folder: Path) -> tuple[str, Path]:
+    """The ordinary user's name, and a home for them in ``folder`` (which they then own)."""
+    uid, gid, name = _ordinary_user()
+    home = folder / "home"
+    home.mkdir()
+    os.chown(folder, uid, gid)
+    os.chown(home, uid, gid)
+    return name, home
+
+
 def _as_user(user: str, argv: list[str], **kwargs) -> subprocess.CompletedProcess:
     entry = pwd.getpwnam(user)
     prefix = (["/usr/bin/setpriv", f"--reuid={entry.pw_uid}", f"--regid={entry.pw_gid}", "--clear-groups", "--"]
@@ -131,11 +141,7 @@ def test_the_sandbox_holds_for_an_ordinary_user(course, open_tmp):
     and process caps, rlimits) pass?"""
     copy, setup = course
     assert setup.returncode == 0, setup.stderr[-3000:]
-    uid, gid, name = _ordinary_user()
-    home = open_tmp / "home"
-    home.mkdir()
-    os.chown(open_tmp, uid, gid)
-    os.chown(home, uid, gid)
+    name, home = _user_with_home(open_tmp)
     env = {"PATH": "/usr/bin:/bin", "HOME": str(home), "MUJOCO_GL": "osmesa", "LANG": "C.UTF-8",
            "TMPDIR": str(open_tmp)}
     tests = "network or out_of_sight or writable or environment or rlimits or memory_bomb or fork_bomb or unprivileged"
@@ -151,11 +157,7 @@ def test_the_browser_tests_pass_for_an_ordinary_user(course, open_tmp):
     solved notebook, the blank release, the feedback page) pass?"""
     copy, setup = course
     assert setup.returncode == 0, setup.stderr[-3000:]
-    uid, gid, name = _ordinary_user()
-    home = open_tmp / "home"
-    home.mkdir()
-    os.chown(open_tmp, uid, gid)
-    os.chown(home, uid, gid)
+    name, home = _user_with_home(open_tmp)
     env = {"PATH": f"{copy / '.venv/bin'}:/usr/bin:/bin", "HOME": str(home), "MUJOCO_GL": "osmesa",
            "LANG": "C.UTF-8", "TMPDIR": str(open_tmp)}
     proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",

@@ -87,7 +87,8 @@ def _others(in_namespace: bool) -> list[int]:
     return sorted(family - {me})
 
 
-def _stopped(pid: int) -> bool:
+def stopped(pid: int) -> bool:
+    """Whether every thread of ``pid`` is stopped, traced, a zombie or gone (read from /proc)."""
     try:
         tasks = os.listdir(f"/proc/{pid}/task")
     except OSError:
@@ -104,20 +105,20 @@ def _stopped(pid: int) -> bool:
 
 def _stop_others(in_namespace: bool) -> list[int]:
     """SIGSTOP every other process (see :func:`_others`) and wait until each is stopped; the pids stopped."""
-    stopped: set[int] = set()
+    signalled: set[int] = set()
     deadline = time.monotonic() + STOP_WAIT_S
     while time.monotonic() < deadline:
         pids = set(_others(in_namespace))
-        for pid in pids - stopped:
+        for pid in pids - signalled:
             try:
                 _KILL(pid, signal.SIGSTOP)
             except OSError:
                 pass
-        stopped |= pids
-        if all(_stopped(p) for p in pids) and set(_others(in_namespace)) <= stopped:
+        signalled |= pids
+        if all(stopped(p) for p in pids) and set(_others(in_namespace)) <= signalled:
             break
         time.sleep(0.002)
-    return sorted(stopped)
+    return sorted(signalled)
 
 
 def _send(channel: str, frame: bytes) -> bool:

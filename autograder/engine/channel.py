@@ -23,6 +23,8 @@ import struct
 import threading
 from pathlib import Path
 
+from autograder.core.kernel import stopped
+
 MAX_RECORD_BYTES = 64 * 2**20
 READ_TIMEOUT_S = 60.0
 
@@ -50,22 +52,6 @@ def descendants(root: int) -> set[int]:
         frontier = {p for p, parent in parents.items() if parent in frontier} - family
         family |= frontier
     return family
-
-
-def asleep(pid: int) -> bool:
-    """Whether every thread of ``pid`` is stopped, traced, a zombie or gone."""
-    try:
-        tasks = os.listdir(f"/proc/{pid}/task")
-    except OSError:
-        return True
-    for tid in tasks:
-        try:
-            state = Path(f"/proc/{pid}/task/{tid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-        except (OSError, IndexError):
-            continue
-        if state not in ("T", "t", "Z", "X"):
-            return False
-    return True
 
 
 def _peer_pid(conn: socket.socket) -> int:
@@ -150,7 +136,7 @@ class Channel:
             return f"process {peer} is not one of the sandbox's"
         if _threads(peer) != 1:
             return f"process {peer} has other threads"
-        awake = [p for p in processes - {peer} if not asleep(p)]
+        awake = [p for p in processes - {peer} if not stopped(p)]
         return f"processes {sorted(awake)} were awake" if awake else ""
 
     def _serve(self) -> None:
