@@ -118,8 +118,9 @@ def test_an_oversized_record_is_refused(tmp_path, channel):
     assert answer == "refused" and channel.sealed == {}
 
 
-def test_the_kernel_is_awake_again_after_a_record(tmp_path, channel):
-    """After a record is handed over, are the processes the sender stopped running again?"""
+def test_waking_resumes_what_a_refused_sender_stopped(tmp_path, channel):
+    """When the grader wakes the sandbox (as it does before refusing a record), are stopped processes running
+    again?"""
     proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
     try:
         channel.attach(proc.pid)
