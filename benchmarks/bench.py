@@ -256,11 +256,15 @@ class _LocalCluster:
     def __init__(self, base: Path, workers: int) -> None:
         dask = Path(sys.executable).parent / "dask"
         env = dict(os.environ, PYTHONPATH=str(REPO))
+        base.mkdir(parents=True, exist_ok=True)
         file = base / "scheduler.json"
         self.processes = [subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", "0",
                                             "--scheduler-file", str(file), "--no-dashboard"], env=env,
-                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+                                           stdout=subprocess.DEVNULL, stderr=(base / "scheduler.log").open("w"))]
+        deadline = time.monotonic() + 60
         while not file.exists():
+            if self.processes[0].poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"dask scheduler did not start: {(base / 'scheduler.log').read_text()[-2000:]}")
             time.sleep(0.2)
         self.address = json.loads(file.read_text())["address"]
         self.processes += [subprocess.Popen([str(dask), "worker", self.address, "--nthreads", "1", "--resources",
