@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import os
+import tempfile
 from pathlib import Path
 
 import nbformat
@@ -71,3 +72,10 @@ def definitions(source: str) -> dict[str, str]:
         elif isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name):
             out[node.targets[0].id] = ast.dump(node)
     return out
+
+
+def open_folder() -> Path:
+    """A new folder under /tmp that every user can read (pytest's own folders are root's only)."""
+    folder = Path(tempfile.mkdtemp(prefix="grasplab-open-", dir="/tmp"))
+    folder.chmod(0o755)
+    return folder

@@ -18,7 +18,7 @@ from autograder.core.verdict import Verdict
 from autograder.engine import batch, quality, report
 from autograder.engine.assemble import KERNEL_MODULE
 from autograder.engine.worker import summarize
-from helpers import REPO
+from helpers import REPO, open_folder
 
 LAB = registry.get("lab07_01")
 EXT = registry.get("lab07_01_extensions")
@@ -206,8 +206,7 @@ def test_refuses_without_bubblewrap(tmp_path):
 def test_a_kernel_that_forbids_user_namespaces_is_said_in_one_line(tmp_path):
     """Where bubblewrap cannot make its namespaces (a bwrap that fails as on a kernel that forbids unprivileged user
     namespaces), does the grader refuse with one line that says so and what to do, before grading anyone?"""
-    fake = tmp_path / "bin" / "bwrap"
-    fake.parent.mkdir()
+    fake = open_folder() / "bwrap"  # the probe runs it as nobody when the grader is root
     fake.write_text("#!/bin/sh\necho 'bwrap: setting up uid map: Permission denied' >&2\nexit 1\n")
     fake.chmod(0o755)
     proc = subprocess.run([sys.executable, "-m", "autograder", "grade", "lab07_01", "--submissions", str(SUBMISSIONS),

@@ -21,7 +21,7 @@ import pytest
 
 from autograder.core import registry
 from autograder.engine import executor
-from helpers import REPO
+from helpers import REPO, open_folder
 
 pytestmark = pytest.mark.slow
 
@@ -157,6 +157,26 @@ def test_a_worker_with_another_bundle_is_refused(tmp_path, a_class):
     line = next(line for line in proc.stderr.splitlines() if line.startswith("error:"))
     digest = executor.bundle_digest(LAB.id)[:12]
     assert "holds another version of lab07_01" in line and digest in line and "same course checkout" in line
+
+
+def test_a_worker_that_cannot_sandbox_is_named_before_anyone_is_graded(tmp_path, a_class):
+    """Does a worker whose bubblewrap cannot make namespaces (a failing bwrap first on its PATH) get named, with the
+    reason, before any student is graded?"""
+    fake = open_folder() / "bwrap"  # the probe runs it as nobody when the grader is root
+    fake.write_text("#!/bin/sh\necho 'bwrap: setting up uid map: Permission denied' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    broken = Cluster(tmp_path)
+    try:
+        broken.env = dict(broken.env, PATH=f"{fake.parent}:{os.environ['PATH']}")
+        broken.add_worker("no-sandbox")
+        broken.wait_for(1)
+        proc = _grade(a_class, tmp_path / "out", "--scheduler", broken.address)
+    finally:
+        broken.close()
+    assert proc.returncode == 2, proc.stderr[-3000:]
+    line = next(line for line in proc.stderr.splitlines() if line.startswith("error:"))
+    assert "these Dask workers cannot sandbox student code" in line and "setting up uid map" in line
+    assert not (tmp_path / "out" / "results").exists()
 
 
 def test_the_sweep_on_the_cluster_counts_as_the_local_run(cluster):

@@ -136,6 +136,20 @@ def test_an_ordinary_user_grades_the_demo_as_root_does(course, open_tmp):
     assert ours.count(b"\n") == 6  # the header and the five demo students
 
 
+def test_an_ordinary_user_runs_the_demo(course, open_tmp):
+    """Does ``python -m autograder demo`` (what ``make demo`` runs) grade the demo class as an ordinary user, with the
+    table and where the feedback went?"""
+    copy, setup = course
+    assert setup.returncode == 0, setup.stderr[-3000:]
+    name, home = _user_with_home(open_tmp)
+    env = {"PATH": "/usr/bin:/bin", "HOME": str(home), "MUJOCO_GL": "osmesa", "LANG": "C.UTF-8"}
+    proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "autograder", "demo", "--out",
+                           str(open_tmp / "demo")], cwd=copy, env=env, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "alice_perfect" in proc.stdout and f"feedback: {open_tmp / 'demo'}" in proc.stdout
+    assert (open_tmp / "demo" / "grades.csv").read_text().count("\n") == 6
+
+
 def test_the_sandbox_holds_for_an_ordinary_user(course, open_tmp):
     """Run by an ordinary user, do the sandbox's own tests (no network, no view of the course or its secret, memory
     and process caps, rlimits) pass?"""
