@@ -161,7 +161,8 @@ def test_the_extensions_grades_are_byte_identical_at_one_and_two_workers(tmp_pat
         grades.append((out / "grades.csv").read_bytes())
     assert grades[0] == grades[1]
     rows = {r["student_id"]: r for r in csv.DictReader(grades[0].decode().splitlines())}
-    assert float(rows["reference"]["auto"]) == sum(EXT.points_by_criterion().values())
+    full = EXT.points_by_criterion()
+    assert {c: float(rows["reference"][c]) for c in full} == full
     for mutant in EXT.mutants[:2]:
         assert {c: float(rows[mutant.name][c]) for c in EXT.points_by_criterion()} == EXT.expected_scores(mutant)
 
