@@ -155,11 +155,16 @@ class Channel:
         conn.settimeout(READ_TIMEOUT_S)
         peer = _peer_pid(conn)
         why = self._authentic(peer)  # before reading: the sender must be alone awake when it connects
+        if why:  # nothing of it is read, so a flood of refused records costs the grader no time
+            self.refused.append(why)
+            self.wake()
+            conn.sendall(b"no")
+            return
         (size,) = struct.unpack("!Q", _read_exact(conn, 8))
         if size > MAX_RECORD_BYTES:
             raise ValueError(f"a record of {size} bytes is over the limit")
         frame = json.loads(_read_exact(conn, size).decode("utf-8"))
-        why = why or self._authentic(peer)
+        why = self._authentic(peer)
         if isinstance(frame, dict) and "error" in frame and "run" not in frame:
             why = f"the recorder failed: {str(frame['error'])[:500]}"
         run = frame.get("run") if isinstance(frame, dict) else None
