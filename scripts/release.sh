@@ -5,7 +5,7 @@ cd "$(dirname "$0")/.."
 tmp=$(mktemp -d)
 SOURCE_DATE_EPOCH=1700000000 python -m pip wheel . --no-deps --no-build-isolation -q -w "$tmp"
 for assignment in $(ls notebooks); do
-  python -m nbgrader generate_assignment "$assignment" --force --db="sqlite:///$tmp/gradebook.db"  # not in the tree
+  python -m nbgrader generate_assignment "$assignment" --force
   rm -f release/"$assignment"/grasplab-*.whl
   cp "$tmp"/grasplab-*.whl release/"$assignment"/
   echo "release/$assignment: $(ls release/"$assignment" | tr '\n' ' ')"

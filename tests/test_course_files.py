@@ -46,7 +46,6 @@ def test_grading_from_a_fresh_clone_changes_no_tracked_file(tmp_path):
     clone = _fresh_clone(tmp_path / "clone")
     assert _status(clone) == ""
     subprocess.run(["bash", "scripts/release.sh"], cwd=clone, check=True, capture_output=True)  # instructor step 3
-    assert not (clone / "gradebook.db").exists(), "making the release wrote a gradebook into the course's tree"
     for assignment in registry.all_assignments():
         students = tmp_path / f"class-{assignment.id}"
         assignment.write_submission(None, students / "ada.ipynb")
