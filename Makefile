@@ -4,6 +4,8 @@
 export MUJOCO_GL := osmesa
 PYTHON ?= .venv/bin/python
 export PATH := $(CURDIR)/.venv/bin:$(PATH)
+# one worker per core; each test file stays on one worker, so its module fixtures are built once
+PARALLEL ?= -n auto --dist loadfile
 
 .PHONY: setup demo test test-fast release
 
@@ -16,10 +18,10 @@ demo: .setup-done
 	$(PYTHON) -m autograder demo --out out/demo
 
 test: .setup-done
-	$(PYTHON) -m pytest
+	$(PYTHON) -m pytest $(PARALLEL)
 
 test-fast: .setup-done
-	$(PYTHON) -m pytest -m "not slow"
+	$(PYTHON) -m pytest -m "not slow" $(PARALLEL)
 
 release: .setup-done
 	./scripts/release.sh

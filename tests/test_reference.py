@@ -6,6 +6,7 @@ import inspect
 
 import nbformat
 import numpy as np
+import pytest
 
 from autograder.assignments.lab07_01 import reference
 from autograder.assignments.lab07_01.cases import variant_dict
@@ -37,6 +38,7 @@ def test_notebook_solutions_are_the_reference_module():
     assert seen == set(module), f"defined in only one of the two: {sorted(set(module) ^ seen)}"
 
 
+@pytest.mark.slow  # a statistical run over many simulated scenes: the whole suite, not the fast lane
 def test_reference_pick_is_robust():
     """Does the reference top-grasp pick, opening to its planned width, lift and hold the box, between both
     fingers and off the table, in at least 98 of 100 randomized scenes (judged from a replay, as grading does)?"""

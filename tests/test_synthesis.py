@@ -23,6 +23,7 @@ def _ranked(variant):
                                                  variant.yaw, variant.shape)
 
 
+@pytest.mark.slow  # a statistical run over many simulated scenes: the whole suite, not the fast lane
 def test_top_ranked_grasp_beats_a_random_feasible_one():
     """On 45 randomized objects (15 of each shape), does the top-ranked grasp lift significantly more often
     than a random feasible candidate? Every feasible candidate is tried, so the random rate is exact for these
