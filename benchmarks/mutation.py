@@ -14,9 +14,10 @@ Modules (the JSON keys under ``modules``; ``--module`` picks some):
 - ``replay``, ``picks``: the trusted replay of a pick's commands and its lift/hold checks.
 
 Lanes:
-- ``fast``: the tests of ``make test-fast`` (``-m "not slow"``, browser tests aside). mutmut runs,
-  for each mutant, only the tests that called the mutated function in the test process itself
-  (its trampoline records the calls in one stats run);
+- ``fast``: the fast tests (``-m "not slow"``) of the files in ``FAST_FILES``, a subset of
+  ``make test-fast``, so its kill rate is a lower bound of the fast lane's. mutmut runs, for each
+  mutant, only the tests that called the mutated function in the test process itself (its
+  trampoline records the calls in one stats run), quickest first, until the first failure;
 - ``whole``: every fast-lane survivor again, against every test (slow ones included, browser tests
   aside) of the test files listed for its module in ``MODULES``, in a fresh pytest process with
   the mutant switched on. A test that reaches the code only through a subprocess (a kernel, a
@@ -53,7 +54,15 @@ DOCS = REPO / "docs" / "mutation.md"
 BEGIN = "<!-- mutation tables: begin (python benchmarks/mutation.py --write-docs) -->"
 END = "<!-- mutation tables: end -->"
 LANES = ("fast", "whole")
-FAST_SELECTION = ["tests/", "-m", "not slow and not browser", "-p", "no:cacheprovider"]
+# The fast lane's tests: the files of ``make test-fast`` that call the grading code in the test process. They are
+# a subset of the fast lane (the files left out render, start kernels or run nbgrader and cost seconds per
+# mutant), so the kill rate measured with them is a lower bound of ``make test-fast``'s.
+FAST_FILES = [f"tests/{name}.py" for name in (
+    "test_judge", "test_boundaries", "test_reapply", "test_oracles", "test_ext_judge", "test_closure",
+    "test_synthesis", "test_reactive", "test_perception", "test_intake", "test_assemble", "test_quality",
+    "test_export", "test_replay", "test_recording", "test_registry", "test_mutants", "test_attack_probes",
+    "test_outputs", "test_sweep", "test_secret")]
+FAST_SELECTION = [*FAST_FILES, "-m", "not slow and not browser", "-p", "no:cacheprovider"]
 WHOLE_MARKS = "not browser"
 # What the staged copy of the tests needs beside the two packages.
 ALSO_COPY = ["notebooks/", "release/", "assets/", "scripts/", "docs/", "js/", "benchmarks/", "nbgrader_config.py",
