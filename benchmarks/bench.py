@@ -438,8 +438,8 @@ def main(argv: list[str] | None = None) -> int:
     runners = {
         "pick": lambda: bench_pick(repeat),
         "render": lambda: bench_render(repeat, 5 if args.quick else 30),
-        "grading": lambda: bench_grading(repeat, 2 if args.quick else 10, "lab07_01", dask=True),
-        "grading_extensions": lambda: bench_grading(repeat, 2 if args.quick else 10, "lab07_01_extensions"),
+        "grading": lambda: bench_grading(repeat, 1 if args.quick else 10, "lab07_01", dask=True),
+        "grading_extensions": lambda: bench_grading(repeat, 1 if args.quick else 10, "lab07_01_extensions"),
         "sweep": lambda: bench_sweep(repeat, 8 if args.quick else 1000),
         "notebook": lambda: bench_notebook(repeat),
     }

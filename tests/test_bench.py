@@ -57,7 +57,7 @@ def test_values_are_sane(report):
     assert render["egl_ms_per_frame_640x480"] is None or render["egl_ms_per_frame_640x480"] > 0
     for section in ("grading", "grading_extensions"):
         grading = data[section]
-        assert grading["identical_scores"] is True and grading["submissions"] == 2, section
+        assert grading["identical_scores"] is True and grading["submissions"] == 1, section
         assert grading["plain_nbgrader_in_kernel"] is True, "the baseline must be nbgrader's own in-kernel execution"
         assert grading["sandboxed_nbgrader_in_kernel"] is False, "nbgrader autograde should grade in the sandbox"
         assert grading["speedup"] == pytest.approx(

@@ -166,19 +166,27 @@ def test_the_sandbox_holds_for_an_ordinary_user(course, open_tmp):
     assert re.fullmatch(r"=* ?\d+ passed(, \d+ deselected)? in .*", summary), summary
 
 
-def test_the_browser_tests_pass_for_an_ordinary_user(course, open_tmp):
-    """Run by an ordinary user from the stock Python's .venv, do the browser tests (JupyterLab and Chromium, the
-    solved notebook, the blank release, the feedback page) pass?"""
+# The student's side of the browser tests: JupyterLab and Chromium started by the user, with the user's HOME and
+# TMPDIR. The instructor's side (formgrader, feedback pages) runs as root in make test's own browser run.
+STUDENT_BROWSER_TESTS = [
+    "tests/test_browser.py::test_solved_notebook_runs_in_jupyterlab_with_frames_and_passing_self_checks",
+    "tests/test_browser.py::test_blank_release_shows_each_self_check_failing_with_a_short_message",
+]
+
+
+def test_the_student_browser_tests_pass_for_an_ordinary_user(course, open_tmp):
+    """Run by an ordinary user from the stock Python's .venv, do the student's browser tests (JupyterLab and
+    Chromium started by that user: the solved notebook with its frames, the blank release) pass?"""
     copy, setup = course
     assert setup.returncode == 0, setup.stderr[-3000:]
     name, home = _user_with_home(open_tmp)
     env = {"PATH": f"{copy / '.venv/bin'}:/usr/bin:/bin", "HOME": str(home), "MUJOCO_GL": "osmesa",
            "LANG": "C.UTF-8", "TMPDIR": str(open_tmp)}
     proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           "tests/test_browser.py"], cwd=copy, env=env, timeout=1200)
+                           *STUDENT_BROWSER_TESTS], cwd=copy, env=env, timeout=1200)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     summary = proc.stdout.strip().splitlines()[-1]
-    assert re.fullmatch(r"=* ?\d+ passed in .*", summary), summary  # nothing skipped, failed or in error
+    assert re.fullmatch(rf"=* ?{len(STUDENT_BROWSER_TESTS)} passed in .*", summary), summary  # none skipped or failed
 
 
 def test_stock_python_is_left_as_it_was(course):
