@@ -28,9 +28,10 @@ Both lanes run in a staged copy of the tracked files (``--work``, default a temp
 ``mutants/`` folder, mutates both packages under their real module names. Tests that already fail
 in the staged copy without any mutant are deselected and listed in the JSON (``deselected``).
 
-The kill rate is (killed + timeout) / (mutants - equivalent); a mutant that no test of a lane ran
-counts as surviving. Mutants judged equivalent are listed in ``EQUIVALENT_FILE`` by a key that
-survives line shifts (module, function and a hash of the diff), each with its reason.
+The kill rate is killed / (mutants - equivalent); a mutant that no test of a lane ran counts as
+surviving, and so does a timeout (a hang is no evidence that a test noticed the mutant). Mutants
+judged equivalent are listed in ``EQUIVALENT_FILE`` by a key that survives line shifts (module,
+function and a hash of the diff), each with its reason.
 """
 
 from __future__ import annotations
@@ -167,7 +168,11 @@ def prepare_mutants_dir(root: Path) -> None:
 def env() -> dict[str, str]:
     """The environment of every test run: OSMesa, and no PYTHONPATH that could reach the unmutated tree."""
     clean = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "MUTANT_UNDER_TEST")}
-    return dict(clean, MUJOCO_GL="osmesa")
+    # mutmut forks every mutant's test run from a process that has already rendered and run numpy. Threads of
+    # OSMesa's llvmpipe or of a BLAS pool do not survive a fork, and a lock one of them held hangs the child (it
+    # was seen: children stuck in mujoco's Renderer() until their time limit). No helper threads, no such locks.
+    return dict(clean, MUJOCO_GL="osmesa", LP_NUM_THREADS="0", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
+                MKL_NUM_THREADS="1")
 
 
 def failing_tests(cwd: Path, args: list[str], timeout_s: float) -> list[str]:
@@ -431,7 +436,9 @@ def count(statuses: list[str], equivalent: int) -> dict:
     c = {k: statuses.count(k) for k in COUNTS}
     c["mutants"], c["equivalent"] = len(statuses), equivalent
     judged = len(statuses) - equivalent - c["not_run"]  # a run still going reports what it has checked
-    c["kill_rate"] = round((c["killed"] + c["timeout"]) / judged, 4) if judged else None
+    # A timeout is not a kill here: a test run can hang for reasons of its own (a forked child stuck on a lock),
+    # so counting it would raise the rate without evidence. Timeouts are listed with the survivors instead.
+    c["kill_rate"] = round(c["killed"] / judged, 4) if judged else None
     return c
 
 
@@ -445,7 +452,7 @@ def survivors_text(results: dict) -> str:
     blocks = []
     for module, data in results["modules"].items():
         for m in data["survivors"]:
-            lanes = ",".join(lane for lane in LANES if m.get(lane) not in (None, "killed", "timeout"))
+            lanes = ",".join(lane for lane in LANES if m.get(lane) not in (None, "killed"))
             mark = f"  EQUIVALENT: {m['equivalent']}" if m.get("equivalent") else ""
             blocks.append(f"== {module}  {real_path(m['file'])}:{m['line']}  {m['name']}  survives: {lanes}"
                           f"  key {m['key']}{mark}\n{changed_lines(m['diff'])}\n")
@@ -477,7 +484,7 @@ def survivor_rows(results: dict) -> list[str]:
     rows = []
     notes = load_equivalent(REPO / "benchmarks" / "mutation_notes.txt")
     for module, data in results["modules"].items():
-        left = [m for m in data["survivors"] if m.get("whole", m["fast"]) not in ("killed", "timeout")]
+        left = [m for m in data["survivors"] if (m.get("whole") or m["fast"]) != "killed"]
         if not left:
             continue
         rows += ["", f"#### {module}", "", "| where | change | equivalent? / test that would kill it |",
@@ -570,7 +577,7 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
         for name, r in res.items():
             r["status"] = r["status"] if name in in_sample else "not_run"
     undetected = [(n, f) for f, res in per_file.items() for n, r in res.items() if r["status"] not in
-                  ("killed", "timeout", "not_run")]
+                  ("killed", "not_run")]
     diff_of = diffs(root, undetected)
     early = partial_results(chosen, per_file, diff_of, equivalent, {}, deselect, args, run_s)
     write_json(args.out, early)
@@ -598,7 +605,7 @@ def partial_results(chosen: dict[str, Module], per_file: dict, diff_of: dict[str
         for file in mod.files:
             for name, r in per_file[file].items():
                 fast.append(r["status"])
-                if r["status"] in ("killed", "timeout", "not_run"):
+                if r["status"] in ("killed", "not_run"):
                     whole_lane.append(r["status"])
                     continue
                 key = equivalence_key(name, diff_of[name])

@@ -319,7 +319,42 @@ def test_a_file_that_cannot_be_read_gets_an_entry_with_the_reason(tmp_path, monk
 
 
 def test_a_broken_symlink_gets_an_entry_with_the_reason(tmp_path):
-    """Is a submission that is a dangling symlink reported as `could not be read (No such file or directory)`?"""
+    """Is a submission that is a dangling symlink s.ipynb filed under student s, as `could not be read (No such file
+    or directory)`?"""
     (tmp_path / "s.ipynb").symlink_to(tmp_path / "gone.ipynb")
     (entry,) = discover(tmp_path)
+    assert entry.student_id == "s"
     assert not entry.valid and entry.message == f"s.ipynb could not be read ({os.strerror(errno.ENOENT)})"
+
+
+def test_a_folder_whose_notebook_is_a_broken_symlink_is_not_told_to_rename_it(tmp_path):
+    """Is a folder holding the notebook as a dangling symlink told that it could not be read, not to rename the
+    file to the name it already has?"""
+    (tmp_path / "s").mkdir()
+    (tmp_path / "s" / NOTEBOOK).symlink_to(tmp_path / "gone.ipynb")
+    (entry,) = discover(tmp_path)
+    assert not entry.valid and entry.message == f"s could not be read ({os.strerror(errno.ENOENT)})"
+
+
+def _damaged_zip(good: bytes) -> bytes:
+    """A zip of the notebook, stored uncompressed, with one byte of the member's data flipped (its CRC fails)."""
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_STORED) as zf:
+        zf.writestr(NOTEBOOK, good)
+    raw = bytearray(buffer.getvalue())
+    at = raw.index(good[:40]) + 20  # inside the member's data, past its local header
+    raw[at] ^= 0xFF
+    return bytes(raw)
+
+
+def test_a_zip_with_a_damaged_member_gets_a_message_and_the_class_goes_on(tmp_path, good_bytes):
+    """Does a zip whose notebook fails its CRC get its own entry saying it cannot be unpacked and what to do, while
+    the other students of the class are still read?"""
+    (tmp_path / "bad.zip").write_bytes(_damaged_zip(good_bytes))
+    (tmp_path / "good.ipynb").write_bytes(good_bytes)
+    bad, good = discover(tmp_path)
+    assert good.student_id == "good" and good.valid
+    assert bad.student_id == "bad" and not bad.valid
+    assert bad.message == (f"{NOTEBOOK} in bad.zip cannot be unpacked (BadZipFile: the zip is damaged, encrypted or "
+                           "compressed in a way Python cannot read); zip the notebook again without a password, or "
+                           "hand in the .ipynb itself")

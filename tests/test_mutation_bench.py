@@ -53,10 +53,10 @@ def test_junit_cases_and_failures(mutation):
 
 
 def test_counts_and_kill_rate(mutation):
-    """Is the kill rate (killed + timeout) / (mutants - equivalent), with no test counted as surviving?"""
+    """Is the kill rate killed / (mutants - equivalent), with a timeout and no test both counted as surviving?"""
     c = mutation.count(["killed", "killed", "timeout", "survived", "no_tests"], equivalent=1)
     assert (c["mutants"], c["killed"], c["timeout"], c["survived"], c["no_tests"]) == (5, 2, 1, 1, 1)
-    assert c["kill_rate"] == 0.75
+    assert c["kill_rate"] == 0.5
     assert mutation.count([], equivalent=0)["kill_rate"] is None
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import re
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -91,12 +92,18 @@ def _from_zip(path: Path, notebook: str) -> nbformat.NotebookNode:
         if info.file_size > MAX_NOTEBOOK_BYTES:
             raise Unreadable(f"{wanted[0]} in {path.name} is {info.file_size / 2**20:.0f} MB "
                              f"(limit {MAX_NOTEBOOK_BYTES // 2**20} MB)")
-        return parse_notebook(archive.read(info), f"{wanted[0]} in {path.name}")
+        try:
+            raw = archive.read(info)
+        except (zipfile.BadZipFile, zlib.error, EOFError, RuntimeError, NotImplementedError) as exc:
+            raise Unreadable(f"{wanted[0]} in {path.name} cannot be unpacked ({type(exc).__name__}: the zip is "
+                             "damaged, encrypted or compressed in a way Python cannot read); zip the notebook again "
+                             "without a password, or hand in the .ipynb itself") from exc
+        return parse_notebook(raw, f"{wanted[0]} in {path.name}")
 
 
 def _from_folder(path: Path, notebook: str, assignment_id: str) -> nbformat.NotebookNode:
     for candidate in (path / notebook, path / assignment_id / notebook):
-        if candidate.is_file():
+        if candidate.is_file() or candidate.is_symlink():  # a dangling link: could not be read, not "rename it"
             return parse_notebook(candidate.read_bytes(), f"{path.name}/{candidate.relative_to(path)}")
     found = sorted(str(p.relative_to(path)) for p in path.rglob("*.ipynb"))
     hint = f"; found {found} instead: rename it to {notebook}" if found else ""
@@ -122,7 +129,7 @@ def discover(directory: Path, notebook: str, assignment_id: str) -> list[Entry]:
     for path in sorted(directory.iterdir()):
         if path.name.startswith("."):
             continue
-        student = path.stem if path.is_file() else path.name
+        student = path.name if path.is_dir() else path.stem  # a dangling link s.ipynb is still student s
         if not STUDENT_ID.match(student):
             entries[f"invalid-name-{len(entries)}"] = Entry(
                 f"invalid-name-{len(entries)}", None,
