@@ -236,12 +236,36 @@ def sampled(root: Path, files: list[str], every: int) -> list[str]:
     return names
 
 
-def run_fast(root: Path, files: list[str], jobs: int, deselect: list[str], sample: int = 1) -> float:
-    """``mutmut run`` over ``files`` (or every ``sample``-th mutant of them) in the staged copy; its wall time."""
+def recheck_plan(previous: Path, root: Path, files: list[str], sample: int) -> tuple[list[str], dict[str, dict]]:
+    """The mutants to test again after the tests changed, and the results carried over from an earlier run.
+
+    ``previous`` is the staged copy of the earlier run. Where a file's mutated copy is byte for byte the same in
+    both, its mutants have the same names and changes, and a mutant killed then is carried over (added tests kill
+    at least what the old ones did; tests taken away would need a full run). Every other mutant of the sample runs
+    again, and so does every mutant of a file whose code changed."""
+    rerun, carried = [], {}
+    for file in files:
+        same = (previous / "mutants" / file).read_bytes() == (root / "mutants" / file).read_bytes()
+        before = meta_results(previous, file) if same else {}
+        for name in sampled(root, [file], sample):
+            if before.get(name, {}).get("status") == "killed":
+                carried[name] = before[name]
+            else:
+                rerun.append(name)
+    return rerun, carried
+
+
+def run_fast(root: Path, files: list[str], jobs: int, deselect: list[str], sample: int = 1,
+             names: list[str] | None = None) -> float:
+    """``mutmut run`` over ``files`` (or every ``sample``-th mutant of them, or ``names``) in the staged copy; its
+    wall time."""
     configure(root, files, deselect)
     start = time.perf_counter()
     log = root / "mutmut-run.log"
-    names = sampled(root, files, sample) if sample > 1 else []
+    if names is None:
+        names = sampled(root, files, sample) if sample > 1 else []
+    elif not names:
+        return 0.0
     with log.open("w", encoding="utf-8") as out:
         proc = subprocess.run(["mutmut", "run", "--max-children", str(jobs), *names], cwd=root, env=env(),
                               stdout=out, stderr=subprocess.STDOUT)
@@ -569,13 +593,21 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
     if "fast" in lanes:
         deselect = deselect or failing_tests(root / "mutants", FAST_SELECTION, 3600)
         print(f"deselected in the fast lane (fail without a mutant): {deselect}", file=sys.stderr, flush=True)
-        run_s["fast"] = run_fast(root, files, args.jobs, deselect, args.sample)
+        rerun, carried = recheck_plan(args.recheck, root, files, args.sample) if args.recheck else (None, {})
+        if args.recheck:
+            print(f"recheck: {len(rerun)} mutants run again, {len(carried)} kills carried over from {args.recheck}",
+                  file=sys.stderr, flush=True)
+        run_s["fast"] = run_fast(root, files, args.jobs, deselect, args.sample, rerun)
+    else:
+        carried = {}
     equivalent = load_equivalent()
     per_file = {f: meta_results(root, f) for f in files}
     in_sample = set(sampled(root, files, args.sample))
     for res in per_file.values():  # a mutant outside the sample counts as not run, whatever an earlier run found
         for name, r in res.items():
             r["status"] = r["status"] if name in in_sample else "not_run"
+            if name in carried:
+                r["status"] = "killed"
     undetected = [(n, f) for f, res in per_file.items() for n, r in res.items() if r["status"] not in
                   ("killed", "not_run")]
     diff_of = diffs(root, undetected)
@@ -591,6 +623,8 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
         run_s["whole"] = time.perf_counter() - start
         deselect = deselect + [f"whole lane: {node}" for node in left_out]
     results = partial_results(chosen, per_file, diff_of, equivalent, whole, deselect, args, run_s)
+    if args.recheck:
+        results["recheck"] = {"from": str(args.recheck), "carried_kills": len(carried)}
     if args.survivors:
         write_survivors(args.survivors, results)
     return results
@@ -669,6 +703,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--resume", action="store_true",
                         help="reuse the staged copy in --work (and its results): e.g. --lane whole after --lane fast")
     parser.add_argument("--from-json", type=Path, help="no run: take the results from this JSON")
+    parser.add_argument("--recheck", type=Path, metavar="STAGE",
+                        help="after adding tests: the staged copy (WORK/stage) of an earlier fast lane; its kills in "
+                             "unchanged files are carried over and only the rest of the sample runs again")
     args = parser.parse_args(argv)
     unknown = set(args.module.split(",")) - set(MODULES) - {""}
     if unknown:

@@ -75,3 +75,28 @@ def test_docs_tables_are_replaced_between_the_markers(mutation, tmp_path):
     assert "| export | 2 | 2 | 1 |" in text and "50.0 %" in text and "`source/grasplab/export.py:7`" in text
     assert "a \\| b" in text, "a | in a diff must not split the table's cell"
     assert "export  source/grasplab/export.py:7" in mutation.survivors_text(results)
+
+
+def _stage(root, code: dict[str, str], codes: dict[str, dict[str, int | None]]):
+    """A fake staged copy: each file's mutated code and its mutants' mutmut exit codes."""
+    for file, text in code.items():
+        path = root / "mutants" / file
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+        (root / "mutants" / f"{file}.meta").write_text(json.dumps({"exit_code_by_key": codes[file]}))
+    return root
+
+
+def test_a_recheck_carries_kills_of_unchanged_files_and_reruns_the_rest(mutation, tmp_path):
+    """After tests are added, are the earlier kills of a file whose mutated code is unchanged carried over, its
+    survivors, timeouts and unrun mutants run again, and every mutant of a changed file run again?"""
+    earlier = {"a.py": {"a.x_f__mutmut_1": 1, "a.x_f__mutmut_2": 0, "a.x_f__mutmut_3": 36, "a.x_f__mutmut_4": None},
+               "b.py": {"b.x_g__mutmut_1": 1, "b.x_g__mutmut_2": 1}}
+    fresh = {f: dict.fromkeys(names) for f, names in earlier.items()}
+    before = _stage(tmp_path / "before", {"a.py": "same", "b.py": "old"}, earlier)
+    after = _stage(tmp_path / "after", {"a.py": "same", "b.py": "new"}, fresh)
+    rerun, carried = mutation.recheck_plan(before, after, ["a.py", "b.py"], 1)
+    assert set(carried) == {"a.x_f__mutmut_1"}
+    assert rerun == ["a.x_f__mutmut_2", "a.x_f__mutmut_3", "a.x_f__mutmut_4", "b.x_g__mutmut_1", "b.x_g__mutmut_2"]
+    rerun, carried = mutation.recheck_plan(before, after, ["a.py"], 2)  # the sample: every 2nd mutant
+    assert set(carried) == {"a.x_f__mutmut_1"} and rerun == ["a.x_f__mutmut_3"]
