@@ -240,17 +240,19 @@ def recheck_plan(previous: Path, root: Path, files: list[str], sample: int) -> t
     """The mutants to test again after the tests changed, and the results carried over from an earlier run.
 
     ``previous`` is the staged copy of the earlier run. Where a file's mutated copy is byte for byte the same in
-    both, its mutants have the same names and changes, and a mutant killed then is carried over (added tests kill
-    at least what the old ones did; tests taken away would need a full run). Every other mutant of the sample runs
-    again, and so does every mutant of a file whose code changed."""
+    both, its mutants have the same names and changes: a mutant killed then is carried over (added tests kill at
+    least what the old ones did; tests taken away would need a full run), one that survived, timed out or reached
+    no test runs again, and one the earlier run never got to stays unrun, so that both runs measure the same
+    mutants. Every mutant of the sample of a file whose code changed runs again."""
     rerun, carried = [], {}
     for file in files:
         same = (previous / "mutants" / file).read_bytes() == (root / "mutants" / file).read_bytes()
-        before = meta_results(previous, file) if same else {}
+        before = meta_results(previous, file) if same else None
         for name in sampled(root, [file], sample):
-            if before.get(name, {}).get("status") == "killed":
+            status = "changed" if before is None else before.get(name, {}).get("status", "not_run")
+            if status == "killed":
                 carried[name] = before[name]
-            else:
+            elif status != "not_run":
                 rerun.append(name)
     return rerun, carried
 

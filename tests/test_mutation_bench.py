@@ -89,7 +89,8 @@ def _stage(root, code: dict[str, str], codes: dict[str, dict[str, int | None]]):
 
 def test_a_recheck_carries_kills_of_unchanged_files_and_reruns_the_rest(mutation, tmp_path):
     """After tests are added, are the earlier kills of a file whose mutated code is unchanged carried over, its
-    survivors, timeouts and unrun mutants run again, and every mutant of a changed file run again?"""
+    survivors and timeouts run again and its unrun mutants left unrun, and every mutant of a changed file run
+    again?"""
     earlier = {"a.py": {"a.x_f__mutmut_1": 1, "a.x_f__mutmut_2": 0, "a.x_f__mutmut_3": 36, "a.x_f__mutmut_4": None},
                "b.py": {"b.x_g__mutmut_1": 1, "b.x_g__mutmut_2": 1}}
     fresh = {f: dict.fromkeys(names) for f, names in earlier.items()}
@@ -97,6 +98,6 @@ def test_a_recheck_carries_kills_of_unchanged_files_and_reruns_the_rest(mutation
     after = _stage(tmp_path / "after", {"a.py": "same", "b.py": "new"}, fresh)
     rerun, carried = mutation.recheck_plan(before, after, ["a.py", "b.py"], 1)
     assert set(carried) == {"a.x_f__mutmut_1"}
-    assert rerun == ["a.x_f__mutmut_2", "a.x_f__mutmut_3", "a.x_f__mutmut_4", "b.x_g__mutmut_1", "b.x_g__mutmut_2"]
+    assert rerun == ["a.x_f__mutmut_2", "a.x_f__mutmut_3", "b.x_g__mutmut_1", "b.x_g__mutmut_2"]
     rerun, carried = mutation.recheck_plan(before, after, ["a.py"], 2)  # the sample: every 2nd mutant
     assert set(carried) == {"a.x_f__mutmut_1"} and rerun == ["a.x_f__mutmut_3"]
