@@ -66,6 +66,9 @@ TYPE_CHECKS = (
     "evaluate_grasp_quality must return a dict; got …",
     "evaluate_grasp_quality's dict lacks the keys …",
     "contact_points must be a list of (3,) positions",
+    "contact_points of the box … hold entries that are not finite numbers (None, NaN or inf); each must be the (3,) "
+    "position MuJoCo gives its contact, in metres",
+    "n_contacts must be a whole number of contacts; got …",
     "… raised …",
     "generate_candidates must return a non-empty list of Grasp for …",
     "generate_candidates for …: …",

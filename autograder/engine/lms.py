@@ -47,16 +47,25 @@ def read_grades(out: Path) -> Grades:
     if not path.is_file():
         raise ExportError(f"{path} does not exist: run 'python -m autograder grade ASSIGNMENT --out {out}' first")
     with path.open(newline="", encoding="utf-8") as handle:
-        rows = tuple(csv.DictReader(handle))
+        reader = csv.DictReader(handle)
+        rows = tuple(reader)
+        header = list(reader.fieldnames or [])
     ids = {json.loads(p.read_text(encoding="utf-8")).get("assignment") for p in (out / "results").glob("*.json")}
     if len(ids) != 1:
         raise ExportError(f"{out / 'results'} should name one assignment, and names {sorted(map(str, ids))}")
+    assignment = registry.get(ids.pop())
+    missing = [c for c in ["student_id", *(name for name, _, _ in _columns(assignment))] if c not in header]
+    if missing:  # an absent column would upload as blank grades
+        raise ExportError(f"{path} lacks the column(s) {missing} (it has {header}); it must be the grades.csv that "
+                          f"'python -m autograder grade {assignment.id}' wrote: grade again, or restore the file")
     seen: set[str] = set()
     for number, row in enumerate(rows, start=2):
+        if not row["student_id"].strip():
+            raise ExportError(f"{path}, line {number}: the student_id is empty")
         if row["student_id"] in seen:
             raise ExportError(f"{path}, line {number}: student {row['student_id']!r} appears twice")
         seen.add(row["student_id"])
-    return Grades(registry.get(ids.pop()), rows)
+    return Grades(assignment, rows)
 
 
 def read_roster(path: Path) -> dict[str, dict[str, str]]:

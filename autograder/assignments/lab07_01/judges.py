@@ -107,7 +107,7 @@ def pose_width(cases, evidence) -> dict:
 
 def _first_error(rep: Replay, what: str) -> None:
     if rep.calls and isinstance(rep.calls[0], dict) and not rep.calls[0].get("ok", True) and len(rep.calls) == 1:
-        raise Fail(f"{what} raised {rep.calls[0].get('error')}")
+        raise Fail(f"{what} raised {rep.calls[0].get('error', 'an error')}")
 
 
 def control_reach(cases, evidence) -> dict:
@@ -243,7 +243,10 @@ def _close(got: float, want: float, rel: float, what: str, case: dict, rule: str
 
 def metrics_contacts(cases, evidence) -> dict:
     for case, got, want, _ in _metrics(cases, evidence):
-        n = int(number(got["n_contacts"], "n_contacts"))
+        count = number(got["n_contacts"], "n_contacts")
+        if not count.is_integer():
+            raise Fail(f"n_contacts must be a whole number of contacts; got {count}")
+        n = int(count)
         if n != want["n_contacts"]:
             raise Fail(f"n_contacts is {n} for the box {case['name']}, which is not the number of its contacts "
                        f"between the object and the gripper (gripper_base and the bodies below it; only those count)."
@@ -252,6 +255,9 @@ def metrics_contacts(cases, evidence) -> dict:
             points = np.array(got["contact_points"], dtype=float).reshape(-1, 3)
         except (TypeError, ValueError) as exc:
             raise Fail("contact_points must be a list of (3,) positions") from exc
+        if not np.isfinite(points).all():
+            raise Fail(f"contact_points of the box {case['name']} hold entries that are not finite numbers (None, NaN "
+                       "or inf); each must be the (3,) position MuJoCo gives its contact, in metres")
         expected = np.array(want["contact_points"]).reshape(-1, 3)
         if points.shape != expected.shape:
             raise Fail(f"contact_points holds {len(points)} points for the box {case['name']}; it must hold one "

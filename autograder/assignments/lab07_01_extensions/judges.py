@@ -405,7 +405,8 @@ def closure_degenerate(cases, evidence) -> dict:
     names = ("a two-finger pinch", "no contacts at all", "a single contact", "wrenches with no torque about z")
     for name, w, record in zip(names, sets, _outputs(evidence, len(sets), "degenerate closure"), strict=True):
         if isinstance(record, dict) and record.get("ok") is False:
-            raise Fail(f"closure raised {record.get('error')} on {name}; return Closure(False, 0.0, rank, reason)")
+            raise Fail(f"closure raised {record.get('error', 'an error')} on {name}; "
+                       "return Closure(False, 0.0, rank, reason)")
         force_closure, epsilon, rank, reason = _closure_value(record)
         want = reference_ext.closure(np.array(w, dtype=float).reshape(-1, 6)).rank
         if force_closure or epsilon != 0.0 or not reason.strip():
