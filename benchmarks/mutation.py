@@ -236,20 +236,31 @@ def sampled(root: Path, files: list[str], every: int) -> list[str]:
     return names
 
 
+def mutant_defs(path: Path) -> dict[str, str]:
+    """The source of each mutant's function in mutmut's mutated copy of a file, by its name (``x_f__mutmut_3``)."""
+    import ast
+
+    text = path.read_text(encoding="utf-8")
+    return {node.name: ast.get_source_segment(text, node) or "" for node in ast.walk(ast.parse(text))
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and "__mutmut_" in node.name}
+
+
 def recheck_plan(previous: Path, root: Path, files: list[str], sample: int) -> tuple[list[str], dict[str, dict]]:
     """The mutants to test again after the tests changed, and the results carried over from an earlier run.
 
-    ``previous`` is the staged copy of the earlier run. Where a file's mutated copy is byte for byte the same in
-    both, its mutants have the same names and changes: a mutant killed then is carried over (added tests kill at
-    least what the old ones did; tests taken away would need a full run), one that survived, timed out or reached
-    no test runs again, and one the earlier run never got to stays unrun, so that both runs measure the same
-    mutants. Every mutant of the sample of a file whose code changed runs again."""
+    ``previous`` is the staged copy of the earlier run. A mutant whose mutated function reads the same in both
+    copies is the same mutant: killed then, it is carried over (added tests kill at least what the old ones did;
+    tests taken away would need a full run); survived, timed out or reached by no test, it runs again; never run,
+    it stays unrun, so that both runs measure the same mutants. A mutant of a function whose code changed since
+    (it has another number or another text) runs again if the new sample holds it."""
     rerun, carried = [], {}
     for file in files:
-        same = (previous / "mutants" / file).read_bytes() == (root / "mutants" / file).read_bytes()
-        before = meta_results(previous, file) if same else None
+        before = meta_results(previous, file)
+        old, new = mutant_defs(previous / "mutants" / file), mutant_defs(root / "mutants" / file)
         for name in sampled(root, [file], sample):
-            status = "changed" if before is None else before.get(name, {}).get("status", "not_run")
+            short = name.rpartition(".")[2]
+            same = short in old and old[short] == new.get(short)
+            status = before.get(name, {}).get("status", "not_run") if same else "changed"
             if status == "killed":
                 carried[name] = before[name]
             elif status != "not_run":

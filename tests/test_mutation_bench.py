@@ -87,17 +87,22 @@ def _stage(root, code: dict[str, str], codes: dict[str, dict[str, int | None]]):
     return root
 
 
-def test_a_recheck_carries_kills_of_unchanged_files_and_reruns_the_rest(mutation, tmp_path):
-    """After tests are added, are the earlier kills of a file whose mutated code is unchanged carried over, its
-    survivors and timeouts run again and its unrun mutants left unrun, and every mutant of a changed file run
+def test_a_recheck_carries_kills_of_unchanged_mutants_and_reruns_the_rest(mutation, tmp_path):
+    """After tests are added, is the earlier kill of a mutant whose mutated function reads the same carried over,
+    its survivors and timeouts run again and its unrun mutants left unrun, and a mutant whose function changed run
     again?"""
-    earlier = {"a.py": {"a.x_f__mutmut_1": 1, "a.x_f__mutmut_2": 0, "a.x_f__mutmut_3": 36, "a.x_f__mutmut_4": None},
-               "b.py": {"b.x_g__mutmut_1": 1, "b.x_g__mutmut_2": 1}}
-    fresh = {f: dict.fromkeys(names) for f, names in earlier.items()}
-    before = _stage(tmp_path / "before", {"a.py": "same", "b.py": "old"}, earlier)
-    after = _stage(tmp_path / "after", {"a.py": "same", "b.py": "new"}, fresh)
-    rerun, carried = mutation.recheck_plan(before, after, ["a.py", "b.py"], 1)
+    def code(g_body: str) -> str:
+        defs = [f"def x_f__mutmut_{i}():\n    return {i}\n" for i in range(1, 5)]
+        defs += [f"def x_g__mutmut_{i}():\n    return {g_body}\n" for i in (1, 2)]
+        return "\n".join(defs)
+
+    earlier = {"a.py": {"a.x_f__mutmut_1": 1, "a.x_f__mutmut_2": 0, "a.x_f__mutmut_3": 36, "a.x_f__mutmut_4": None,
+                        "a.x_g__mutmut_1": 1, "a.x_g__mutmut_2": None}}
+    fresh = {"a.py": dict.fromkeys(earlier["a.py"])}
+    before = _stage(tmp_path / "before", {"a.py": code("'old'")}, earlier)
+    after = _stage(tmp_path / "after", {"a.py": code("'new'")}, fresh)
+    rerun, carried = mutation.recheck_plan(before, after, ["a.py"], 1)
     assert set(carried) == {"a.x_f__mutmut_1"}
-    assert rerun == ["a.x_f__mutmut_2", "a.x_f__mutmut_3", "b.x_g__mutmut_1", "b.x_g__mutmut_2"]
+    assert rerun == ["a.x_f__mutmut_2", "a.x_f__mutmut_3", "a.x_g__mutmut_1", "a.x_g__mutmut_2"]
     rerun, carried = mutation.recheck_plan(before, after, ["a.py"], 2)  # the sample: every 2nd mutant
-    assert set(carried) == {"a.x_f__mutmut_1"} and rerun == ["a.x_f__mutmut_3"]
+    assert set(carried) == {"a.x_f__mutmut_1"} and rerun == ["a.x_f__mutmut_3", "a.x_g__mutmut_1"]
