@@ -241,7 +241,8 @@ def mutant_defs(path: Path) -> dict[str, str]:
     import ast
 
     text = path.read_text(encoding="utf-8")
-    return {node.name: ast.get_source_segment(text, node) or "" for node in ast.walk(ast.parse(text))
+    lines = text.splitlines()  # once: ast.get_source_segment splits the whole file again for every function
+    return {node.name: "\n".join(lines[node.lineno - 1:node.end_lineno]) for node in ast.walk(ast.parse(text))
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and "__mutmut_" in node.name}
 
 
