@@ -62,7 +62,8 @@ FAST_FILES = [f"tests/{name}.py" for name in (
     "test_judge", "test_boundaries", "test_reapply", "test_oracles", "test_ext_judge", "test_closure",
     "test_synthesis", "test_reactive", "test_perception", "test_intake", "test_assemble", "test_quality",
     "test_export", "test_replay", "test_recording", "test_registry", "test_mutants", "test_attack_probes",
-    "test_outputs", "test_sweep", "test_secret")]
+    "test_outputs", "test_sweep", "test_secret", "test_judge_messages", "test_ext_judge_messages", "test_lms_files",
+    "test_replay_messages")]
 FAST_SELECTION = [*FAST_FILES, "-m", "not slow and not browser", "-p", "no:cacheprovider"]
 WHOLE_MARKS = "not browser"
 # What the staged copy of the tests needs beside the two packages.

@@ -1,0 +1,274 @@
+"""autograder.core.replay and autograder.core.picks: exact Fail messages, exact limits, the outcome of a pick."""
+
+from __future__ import annotations
+
+import copy
+import re
+
+import mujoco
+import numpy as np
+import pytest
+
+from autograder.assignments.lab07_01 import reference
+from autograder.assignments.lab07_01.cases import variant_dict
+from autograder.core import picks as picks_mod
+from autograder.core.picks import PickOutcome, PickWatch, pick_outcomes, replayed_picks, require_lift, watch_pick
+from autograder.core.recording import get_state, record_picks, scene
+from autograder.core.replay import QPOS_DIVERGENCE, QVEL_DIVERGENCE, replay
+from autograder.core.verdict import Fail
+from grasplab.scene import scene_ids
+from grasplab.sweep import LIFT_MIN
+from grasplab.variants import SceneVariant
+
+BOX = SceneVariant(xy=(0.5, 0.0), half_size=(0.02, 0.025, 0.03), mass=0.2, friction=1.0)
+CASE = {"variant": variant_dict(BOX)}
+SLIDE = 7  # a qpos entry (a gantry slide) that starts at exactly 0
+DIVERGED = ("the simulation in your kernel diverged from a replay of the commands it logged "
+            "(position gap {q}, velocity gap {v}, applied force {f}): "
+            "the state or the model was changed directly (qpos, qvel, xfrc_applied, qfrc_applied, "
+            "mocap, gravity, masses or friction). Only actuator commands may move the robot and the box.")
+
+
+def _pick_case() -> dict:
+    pre, grasp, _ = reference.generate_top_grasp(BOX.position, np.array(BOX.half_size))
+    return {"variant": variant_dict(BOX), "pre": pre.tolist(), "grasp": grasp.tolist()}
+
+
+def _idle_trace(edit=None, call=None) -> dict:
+    """A trace of no steps: its one checkpoint is the start state, changed by ``edit(model, data)``."""
+    model, data = scene(CASE)
+    initial = get_state(model, data)
+    if edit is not None:
+        edit(model, data)
+        mujoco.mj_forward(model, data)
+    return {"initial": initial, "ctrl": [],
+            "checkpoints": [{"steps": 0, "state": get_state(model, data), "call": call}]}
+
+
+def _exact(message: str) -> str:
+    return "^" + re.escape(message) + "$"
+
+
+@pytest.fixture(scope="module")
+def honest():
+    case = _pick_case()
+    return case, record_picks(reference.execute_pick, reference.GripperController, [case])
+
+
+# --- replay: refused evidence, exact messages -------------------------------------------------------------
+
+
+@pytest.mark.parametrize("trace", ["junk", None, {"initial": [], "ctrl": []}])
+def test_unreadable_evidence_has_its_message(trace):
+    """Is a trace that is no dict, or lacks a key, refused as unreadable, in exactly those words?"""
+    with pytest.raises(Fail, match=_exact("the recorded evidence is unreadable, so this test cannot be replayed")):
+        replay(CASE, trace)
+
+
+def test_a_different_start_state_is_inconsistent():
+    """Is a trace whose recorded start qpos differs from the case's start refused, in exactly those words?"""
+    trace = _idle_trace()
+    trace["initial"][1 + SLIDE] += 1e-3  # the state starts with the time, then qpos
+    with pytest.raises(Fail, match=_exact(
+            "the recorded start state is not the test's start state: the evidence is inconsistent")):
+        replay(CASE, trace)
+
+
+def test_a_nan_command_is_refused_with_its_message():
+    """Is a logged NaN command refused, in exactly those words, before anything is simulated?"""
+    model, _ = scene(CASE)
+    trace = _idle_trace()
+    trace["ctrl"] = [[0.0] * model.nu, [0.0] * (model.nu - 1) + [float("nan")]]
+    trace["checkpoints"][0]["steps"] = 2
+    with pytest.raises(Fail, match=_exact(
+            "the recorded commands are not all finite numbers: the evidence is inconsistent")):
+        replay(CASE, trace)
+
+
+def test_an_applied_force_is_a_change_by_something_other_than_actuators():
+    """Is a checkpoint whose state carries a qfrc_applied refused with the divergence message and its numbers?"""
+    trace = _idle_trace(lambda m, d: d.qfrc_applied.__setitem__(0, 1.5))
+    with pytest.raises(Fail, match=_exact(DIVERGED.format(q="0", v="0", f="1.5"))):
+        replay(CASE, trace)
+
+
+def test_a_moved_slide_is_refused_with_the_gaps():
+    """Is a checkpoint whose qpos was moved 2e-6 (twice the limit) refused with that position gap in the message?"""
+    trace = _idle_trace(lambda m, d: d.qpos.__setitem__(SLIDE, 2 * QPOS_DIVERGENCE))
+    with pytest.raises(Fail, match=_exact(DIVERGED.format(q="2e-06", v="0", f="0"))):
+        replay(CASE, trace)
+
+
+def test_the_position_limit_itself_replays():
+    """Does a checkpoint exactly QPOS_DIVERGENCE away still replay (the limit is inclusive)?"""
+    rep = replay(CASE, _idle_trace(lambda m, d: d.qpos.__setitem__(SLIDE, QPOS_DIVERGENCE)))
+    assert len(rep.snapshots) == 1 and rep.student_steps == 0
+
+
+def test_the_velocity_limit_itself_replays_and_just_past_it_fails():
+    """Does a qvel gap of exactly QVEL_DIVERGENCE replay, and one of twice it fail with that velocity gap?"""
+    replay(CASE, _idle_trace(lambda m, d: d.qvel.__setitem__(0, QVEL_DIVERGENCE)))
+    with pytest.raises(Fail, match=_exact(DIVERGED.format(q="0", v="0.0002", f="0"))):
+        replay(CASE, _idle_trace(lambda m, d: d.qvel.__setitem__(0, 2 * QVEL_DIVERGENCE)))
+
+
+def test_non_finite_commands_left_for_a_grader_phase_are_refused(monkeypatch, tmp_path):
+    """If ctrl holds a NaN at a checkpoint the grader then waits after, is that refused in exactly those words?"""
+    monkeypatch.chdir(tmp_path)  # MuJoCo warns about the NaN in MUJOCO_LOG.TXT of the working directory
+    trace = _idle_trace(lambda m, d: d.ctrl.__setitem__(2, float("nan")))
+    with pytest.raises(Fail, match=_exact("the commands left in ctrl are not finite numbers")):
+        replay(CASE, trace, {0: 3})
+    assert replay(CASE, trace).waited == {}  # without a phase after it, the NaN is never used
+
+
+def test_an_idle_replay_counts_no_table_steps():
+    """Is finger_table_steps of a replay the integer count (0 when nothing touched), never missing?"""
+    rep = replay(CASE, _idle_trace(), {0: 5})
+    assert rep.finger_table_steps == 0 and isinstance(rep.finger_table_steps, int)
+    assert rep.object_z.shape == (5,) and rep.grip_peak == 0.0
+
+
+# --- picks: names in messages ------------------------------------------------------------------------------
+
+
+def _twice_run() -> dict:
+    trace = _idle_trace()
+    trace["checkpoints"].append(copy.deepcopy(trace["checkpoints"][0]))
+    return {"traces": [trace]}
+
+
+def test_the_default_pick_name_is_execute_pick():
+    """Without a name, do pick_outcomes and replayed_picks name the student's function execute_pick?"""
+    message = _exact("execute_pick was not run once: the evidence is inconsistent")
+    with pytest.raises(Fail, match=message):
+        pick_outcomes([CASE], _twice_run())
+    with pytest.raises(Fail, match=message):
+        replayed_picks([CASE], _twice_run())
+
+
+def test_a_given_pick_name_reaches_the_message():
+    """Does a name passed to pick_outcomes (outside a session and inside one) appear in the Fail?"""
+    message = _exact("pick_it was not run once: the evidence is inconsistent")
+    with pytest.raises(Fail, match=message):
+        pick_outcomes([CASE], _twice_run(), "pick_it")
+    with picks_mod.session(), pytest.raises(Fail, match=message):
+        pick_outcomes([CASE], _twice_run(), "pick_it")
+
+
+def test_missing_pick_evidence_has_its_message():
+    """Is evidence with fewer traces than cases refused as missing, in exactly those words?"""
+    with pytest.raises(Fail, match=_exact("the pick evidence is missing or unreadable")):
+        replayed_picks([CASE, CASE], {"traces": [_idle_trace()]})
+
+
+# --- picks: the LIFT_MIN boundary of a replayed pick --------------------------------------------------------
+
+
+def _lifted_by(monkeypatch, rise_of):
+    """replayed_picks of an idle pick whose end height is set to ``rise_of(start_z)``; watch_pick is a sentinel."""
+    real = picks_mod.replay
+
+    def fake(case, trace, waits=None):
+        rep = real(case, trace, waits)
+        obj = scene_ids(rep.model).object_body
+        rep.snapshots[0].xpos[obj, 2] = rise_of(float(rep.snapshots[0].xpos[obj, 2]))
+        return rep
+
+    monkeypatch.setattr(picks_mod, "replay", fake)
+    monkeypatch.setattr(picks_mod, "watch_pick", lambda case, trace: PickWatch(0.125, 7, False))
+    (outcome,) = replayed_picks([CASE], {"traces": [_idle_trace(call={"ok": True, "value": True})]})
+    return outcome
+
+
+def test_a_pick_ending_exactly_lift_min_up_is_a_lift(monkeypatch):
+    """Does a pick that ends exactly LIFT_MIN above its start count as lifted, its own rise its peak, unwatched?"""
+    outcome = _lifted_by(monkeypatch, lambda z: z + LIFT_MIN)
+    assert outcome.end_z == outcome.start_z + LIFT_MIN
+    assert outcome.peak_rise == outcome.end_z - outcome.start_z and outcome.table_steps == 0
+    assert outcome.returned is True
+    require_lift(outcome)  # (its mode is computed from end_z - start_z, which rounds below LIFT_MIN here)
+
+
+def test_a_pick_ending_just_below_lift_min_is_watched(monkeypatch):
+    """Does a pick that ends a hair below LIFT_MIN get watched, its mode taken from what the watch saw?"""
+    outcome = _lifted_by(monkeypatch, lambda z: np.nextafter(z + LIFT_MIN, -np.inf))
+    assert outcome.peak_rise == 0.125 and outcome.table_steps == 7 and outcome.mode == "collided"
+    with pytest.raises(Fail, match="Failure mode: collided"):
+        require_lift(outcome)
+
+
+@pytest.mark.parametrize(("forces", "both"), [((0.5, 0.5), True), ((0.1, 0.5), False), ((0.5, 0.0), False)])
+def test_both_pads_means_each_presses_more_than_a_tenth_of_a_newton(monkeypatch, forces, both):
+    """Is both_pads True exactly when each pad presses with more than 0.1 N at the end of the hold?"""
+    monkeypatch.setattr(picks_mod, "pad_normal_forces", lambda model, data: np.array(forces))
+    idle = {**CASE, "grasp": [0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0]}
+    (outcome,) = replayed_picks([idle], {"traces": [_idle_trace(call={"ok": True, "value": None})]})
+    assert outcome.both_pads is both
+
+
+# --- picks: the outcome of a real pick ------------------------------------------------------------------------
+
+
+def test_the_reference_pick_outcome(honest):
+    """For the reference pick of the default box: lifted, between both pads, no finger on the table, peak = rise?"""
+    case, evidence = honest
+    (outcome,) = replayed_picks([case], evidence)
+    rise = outcome.end_z - outcome.start_z
+    assert outcome.start_z == pytest.approx(0.43, abs=2e-3)
+    assert 0.1 < rise < 0.2 and outcome.peak_rise == rise
+    assert outcome.both_pads is True and outcome.finger_table_steps == 0 and outcome.table_steps == 0
+    assert outcome.mode == "" and outcome.returned is True and outcome.variant == case["variant"]
+
+
+def test_a_gripper_pushed_into_the_table_counts_every_step():
+    """Does watch_pick count each step in which the gripper touches the table, not only whether it did?"""
+    model, _ = scene(CASE)
+    down = [0.0] * model.nu
+    down[2] = -1.0  # gantry_z far below the table
+    down[0] = 0.3  # away from the box
+    trace = {"ctrl": [down] * 600}
+    seen = watch_pick({**CASE, "grasp": [0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0]}, trace)
+    assert seen.table_steps > 1 and not seen.reached_grasp
+
+
+def test_the_reach_tolerance_is_inclusive():
+    """Does a gripper exactly REACH_POS_TOL from the grasp position, at its orientation, count as reached?"""
+    model, data = scene(CASE)
+    row = [0.0] * model.nu
+    data.ctrl[:] = row
+    mujoco.mj_step(model, data)
+    body = scene_ids(model).gripper_body
+    pos, quat = data.xpos[body].copy(), data.xquat[body].copy()
+    assert pos[1] == 0.0  # so that the gap below is exactly REACH_POS_TOL
+    grasp = [pos[0], -picks_mod.REACH_POS_TOL, pos[2], *quat]
+    assert watch_pick({**CASE, "grasp": grasp}, {"ctrl": [row]}).reached_grasp is True
+    grasp[1] = -2 * picks_mod.REACH_POS_TOL
+    assert watch_pick({**CASE, "grasp": grasp}, {"ctrl": [row]}).reached_grasp is False
+
+
+# --- require_lift: the message ---------------------------------------------------------------------------
+
+
+def _outcome(rise: float, variant=None, mode: str = "") -> PickOutcome:
+    return PickOutcome(returned=True, start_z=0.0, end_z=rise, min_hold_z=rise, both_pads=True,
+                       finger_table_steps=0, n_steps=1, variant=variant or {}, mode=mode)
+
+
+def test_require_lift_message_of_an_unknown_object():
+    """For a pick that ended a hair below its start with no mode, does the message say 0.0 cm, the object, missed?"""
+    with pytest.raises(Fail, match=_exact(
+            "the pick did not lift the object: it ended 0.0 cm above its start, and a pick must lift it at "
+            "least 5 cm. Failure mode: missed. It never rose 1 cm. Check that the jaw closes on the box "
+            "(close_gripper after reaching the grasp pose, before the lift) and that your pick then moves up.")):
+        require_lift(_outcome(-0.0001))
+
+
+def test_require_lift_names_the_object_and_rounds_the_rise():
+    """Does the message describe the box (shape defaulting to box, half-sizes to mm) and round the rise to 1 mm?"""
+    variant = {"half_size": [0.01234, 0.02, 0.03], "mass": 0.2, "friction": 0.8}
+    with pytest.raises(Fail) as info:
+        require_lift(_outcome(0.01049, variant, mode="slipped"), "my_pick")
+    assert str(info.value).startswith(
+        "my_pick did not lift the box of 2.5 x 4.0 x 6.0 cm (half-sizes [0.012, 0.02, 0.03] m), 0.20 kg, "
+        "friction 0.80: it ended 1.0 cm above its start, and a pick must lift it at least 5 cm. "
+        "Failure mode: slipped. ")
