@@ -259,13 +259,14 @@ def recheck_plan(previous: Path, root: Path, files: list[str], sample: int) -> t
     for file in files:
         before = meta_results(previous, file)
         old, new = mutant_defs(previous / "mutants" / file), mutant_defs(root / "mutants" / file)
-        for name in sampled(root, [file], sample):
+        in_sample = set(sampled(root, [file], sample))
+        for name in meta_results(root, file):  # by name, not by place in the sample: a change above shifts places
             short = name.rpartition(".")[2]
             same = short in old and old[short] == new.get(short)
             status = before.get(name, {}).get("status", "not_run") if same else "changed"
             if status == "killed":
                 carried[name] = before[name]
-            elif status != "not_run":
+            elif status not in ("not_run", "changed") or (status == "changed" and name in in_sample):
                 rerun.append(name)
     return rerun, carried
 
@@ -609,18 +610,25 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
         deselect = deselect or failing_tests(root / "mutants", FAST_SELECTION, 3600)
         print(f"deselected in the fast lane (fail without a mutant): {deselect}", file=sys.stderr, flush=True)
         rerun, carried = recheck_plan(args.recheck, root, files, args.sample) if args.recheck else (None, {})
+        if args.recheck and args.resume:  # what this staged copy already measured stands
+            done = {n for f in files for n, r in meta_results(root, f).items() if r["status"] != "not_run"}
+            rechecked_before = [n for n in rerun if n in done]
+            rerun = [n for n in rerun if n not in done]
+        else:
+            rechecked_before = []
         if args.recheck:
             print(f"recheck: {len(rerun)} mutants run again, {len(carried)} kills carried over from {args.recheck}",
                   file=sys.stderr, flush=True)
         run_s["fast"] = run_fast(root, files, args.jobs, deselect, args.sample, rerun)
+        rechecked = set(rerun or []) | set(carried) | set(rechecked_before)
     else:
-        carried = {}
+        carried, rechecked = {}, set()
     equivalent = load_equivalent()
     per_file = {f: meta_results(root, f) for f in files}
     in_sample = set(sampled(root, files, args.sample))
     for res in per_file.values():  # a mutant outside the sample counts as not run, whatever an earlier run found
         for name, r in res.items():
-            r["status"] = r["status"] if name in in_sample else "not_run"
+            r["status"] = r["status"] if name in in_sample or name in rechecked else "not_run"
             if name in carried:
                 r["status"] = "killed"
     undetected = [(n, f) for f, res in per_file.items() for n, r in res.items() if r["status"] not in

@@ -104,5 +104,8 @@ def test_a_recheck_carries_kills_of_unchanged_mutants_and_reruns_the_rest(mutati
     rerun, carried = mutation.recheck_plan(before, after, ["a.py"], 1)
     assert set(carried) == {"a.x_f__mutmut_1"}
     assert rerun == ["a.x_f__mutmut_2", "a.x_f__mutmut_3", "a.x_g__mutmut_1", "a.x_g__mutmut_2"]
-    rerun, carried = mutation.recheck_plan(before, after, ["a.py"], 2)  # the sample: every 2nd mutant
-    assert set(carried) == {"a.x_f__mutmut_1"} and rerun == ["a.x_f__mutmut_3", "a.x_g__mutmut_1"]
+    # with a sample of every 2nd mutant: a mutant checked before runs again even where the sample's places moved
+    # (f2), and of a changed function only those in the new sample run (g1)
+    rerun, carried = mutation.recheck_plan(before, after, ["a.py"], 2)
+    assert set(carried) == {"a.x_f__mutmut_1"}
+    assert rerun == ["a.x_f__mutmut_2", "a.x_f__mutmut_3", "a.x_g__mutmut_1"]
