@@ -573,7 +573,8 @@ def write_docs(results: dict, path: Path = DOCS) -> None:
     if sample > 1:
         in_sample = sum(-(-d["fast"]["mutants"] // sample) for d in results["modules"].values())  # upper bound
         checked = sum(d["fast"]["mutants"] - d["fast"].get("not_run", 0) for d in results["modules"].values())
-        head += [f"Sampled: every {sample}th mutant of each file (about {in_sample} mutants); {checked} have a "
+        nth = f"{sample}{ {1: 'st', 2: 'nd', 3: 'rd'}.get(sample % 10 if sample > 20 else sample, 'th')}"
+        head += [f"Sampled: every {nth} mutant of each file (about {in_sample} mutants); {checked} have a "
                  "fast-lane result in this table. The kill rates are over the checked mutants only.", ""]
     if results.get("deselected"):
         head += ["Deselected (failing without any mutant in the staged copy): "
