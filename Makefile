@@ -4,8 +4,9 @@
 export MUJOCO_GL := osmesa
 PYTHON ?= .venv/bin/python
 export PATH := $(CURDIR)/.venv/bin:$(PATH)
-# one worker per core; each test file stays on one worker, so its module fixtures are built once
-PARALLEL ?= -n auto --dist loadfile
+# one worker per core; each test file stays on one worker, so its module fixtures are built once, and the files
+# go out in the collected order (conftest.LONG_FILES first), not largest-first as xdist would
+PARALLEL ?= -n auto --dist loadfile --no-loadscope-reorder
 
 .PHONY: setup demo test test-fast release
 

@@ -17,6 +17,7 @@ import time
 import pytest
 
 from autograder.engine.channel import MAX_RECORD_BYTES, Channel
+from helpers import REPO
 
 KERNEL = textwrap.dedent('''
     import json, os, signal, sys, threading, time
@@ -48,7 +49,7 @@ def _send(tmp_path, mode: str, *, window: set[str] | None = None, attach_to_send
     """Run one sender in ``mode``; its answer ('accepted' or 'refused') and the channel."""
     channel = channel or Channel(tmp_path / "records", sandboxed=False)
     proc = subprocess.Popen([sys.executable, "-c", KERNEL, str(channel.path), mode], stdin=subprocess.PIPE,
-                            stdout=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, text=True, cwd=REPO)  # -c imports autograder from the cwd
     stranger = None if attach_to_sender else subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
     channel.attach(proc.pid if stranger is None else stranger.pid)
     channel.open({"pick"} if window is None else window)

@@ -92,7 +92,7 @@ def test_cameras_and_offscreen_buffer(scene):
 
 def test_scene_loads_from_any_directory(tmp_path, monkeypatch):
     """Does load_scene find the scene when the working directory is elsewhere?"""
-    os.chdir(Path(__file__).resolve().parent)  # a known, existing start, whatever ran before
+    monkeypatch.chdir(Path(__file__).resolve().parent)  # a known start; monkeypatch restores the one before it
     monkeypatch.chdir(tmp_path)
     model, _ = grasplab.load_scene()
     assert model.nbody > 5
