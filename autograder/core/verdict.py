@@ -72,12 +72,17 @@ def quaternion_order_hint(quat, is_right: Callable[[np.ndarray], bool], angle: f
     return ""
 
 
+def error_of(record: dict) -> str:
+    """The student's error text of a failed call record ('an error' when it has none)."""
+    return record.get("error", "an error")
+
+
 def value_of(record, what: str):
     """The value of a call record, or Fail with the student's error."""
     if not isinstance(record, dict) or "ok" not in record:
         raise Fail(f"the evidence of {what} is unreadable")
     if not record["ok"]:
-        raise Fail(f"{what} raised {record.get('error', 'an error')}")
+        raise Fail(f"{what} raised {error_of(record)}")
     return record.get("value")
 
 

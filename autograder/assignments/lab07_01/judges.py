@@ -16,7 +16,16 @@ from autograder.assignments.lab07_01.recorders import CONTROL_SETTLE_STEPS, FORC
 from autograder.core.picks import LIFT_MIN, pick_outcomes, require_lift
 from autograder.core.recording import scene
 from autograder.core.replay import Replay, jaw_width, pad_normal_forces, replay
-from autograder.core.verdict import TURNED_DEG, TURNED_HINT, Fail, number, quaternion_order_hint, value_of, vector
+from autograder.core.verdict import (
+    TURNED_DEG,
+    TURNED_HINT,
+    Fail,
+    error_of,
+    number,
+    quaternion_order_hint,
+    value_of,
+    vector,
+)
 from grasplab.kinematics import quat_angle
 
 POS_TOL = 1e-3  # m, pose and width answers
@@ -107,7 +116,7 @@ def pose_width(cases, evidence) -> dict:
 
 def _first_error(rep: Replay, what: str) -> None:
     if rep.calls and isinstance(rep.calls[0], dict) and not rep.calls[0].get("ok", True) and len(rep.calls) == 1:
-        raise Fail(f"{what} raised {rep.calls[0].get('error', 'an error')}")
+        raise Fail(f"{what} raised {error_of(rep.calls[0])}")
 
 
 def control_reach(cases, evidence) -> dict:

@@ -16,7 +16,7 @@ from autograder.assignments.lab07_01_extensions.oracles import perception, synth
 from autograder.assignments.lab07_01_extensions.oracles.reactive import GRIP_GENTLE
 from autograder.core.picks import LIFT_MIN, pick_outcomes, require_lift
 from autograder.core.recording import scene, variant_from
-from autograder.core.verdict import Fail, quaternion_order_hint, value_of
+from autograder.core.verdict import Fail, error_of, quaternion_order_hint, value_of
 from grasplab.grasps import Contact
 from grasplab.kinematics import arm_targets, quat_to_mat
 from grasplab.variants import build_variant
@@ -405,7 +405,7 @@ def closure_degenerate(cases, evidence) -> dict:
     names = ("a two-finger pinch", "no contacts at all", "a single contact", "wrenches with no torque about z")
     for name, w, record in zip(names, sets, _outputs(evidence, len(sets), "degenerate closure"), strict=True):
         if isinstance(record, dict) and record.get("ok") is False:
-            raise Fail(f"closure raised {record.get('error', 'an error')} on {name}; "
+            raise Fail(f"closure raised {error_of(record)} on {name}; "
                        "return Closure(False, 0.0, rank, reason)")
         force_closure, epsilon, rank, reason = _closure_value(record)
         want = reference_ext.closure(np.array(w, dtype=float).reshape(-1, 6)).rank
