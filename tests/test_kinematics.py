@@ -59,3 +59,31 @@ def test_home_is_above_the_table(scene):
     """Is the gripper's home position above the table, clear of the box?"""
     model, _ = scene
     assert home_position(model)[2] > 0.7
+
+
+def _kinematics_home(model) -> np.ndarray:
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    return data.body("gripper_base").xpos.copy()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_home_position_is_where_mj_kinematics_puts_the_gripper_at_qpos0(seed):
+    """Does the composed home position equal mj_kinematics' ``gripper_base`` position with every joint at qpos0,
+    in the scene and in variants, also when the gantry and wrist bodies are moved and turned?"""
+    from grasplab.variants import build_variant, sample_variant
+
+    rng = np.random.default_rng(seed)
+    model = build_variant(sample_variant(rng))
+    for name in ("gantry_x", "gantry_y", "gantry_z", "wrist_yaw_link", "wrist_pitch_link", "gripper_base"):
+        body = model.body(name).id
+        model.body_pos[body] += rng.uniform(-0.05, 0.05, 3)
+        quat = rng.normal(size=4)
+        model.body_quat[body] = quat / np.linalg.norm(quat)
+    np.testing.assert_allclose(home_position(model), _kinematics_home(model), rtol=0, atol=1e-12)
+
+
+def test_home_position_of_the_lab_scene(scene):
+    """Is the home position of the unmodified scene the one mj_kinematics computes, to 1e-12 m?"""
+    model, _ = scene
+    np.testing.assert_allclose(home_position(model), _kinematics_home(model), rtol=0, atol=1e-12)

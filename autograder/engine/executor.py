@@ -81,19 +81,35 @@ def sandbox_problem() -> str:
     return ""
 
 
-try:
+def _sandbox_check_class() -> type:
+    """The class of :data:`SandboxCheck`, a Dask ``WorkerPlugin``, made on first use: importing Dask costs about a
+    second in every process, and local grading (the parent and each pool worker) never needs it."""
     from distributed.diagnostics.plugin import WorkerPlugin
-except ImportError:  # Dask is optional: only grading on a cluster needs it
-    WorkerPlugin = object
+
+    class SandboxCheck(WorkerPlugin):
+        """A Dask worker plugin: at start-up the worker checks that it can sandbox, and keeps the answer."""
+
+        name = "grasplab-sandbox-check"
+
+        def setup(self, worker) -> None:
+            worker.grasplab_sandbox_problem = sandbox_problem()
+
+    SandboxCheck.__module__, SandboxCheck.__qualname__ = __name__, "SandboxCheck"  # pickled by reference
+    return SandboxCheck
 
 
-class SandboxCheck(WorkerPlugin):
-    """A Dask worker plugin: at start-up the worker checks that it can sandbox, and keeps the answer."""
+def sandbox_check_plugin_class() -> type:
+    """``SandboxCheck``, made once; Dask pickles its instances by reference to this module's attribute."""
+    if "SandboxCheck" not in globals():
+        globals()["SandboxCheck"] = _sandbox_check_class()
+    return globals()["SandboxCheck"]
 
-    name = "grasplab-sandbox-check"
 
-    def setup(self, worker) -> None:
-        worker.grasplab_sandbox_problem = sandbox_problem()
+def __getattr__(name: str):
+    # A Dask worker unpickling the plugin looks ``SandboxCheck`` up by name before anything made it.
+    if name == "SandboxCheck":
+        return sandbox_check_plugin_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _worker_problem(dask_worker=None) -> str:
@@ -144,7 +160,7 @@ def dask(scheduler: str | None = None, *, cluster: str | None = None, workers: i
         raise ClusterUnavailable(f"no Dask scheduler answers at {scheduler}: start one with 'dask scheduler', "
                                  f"or grade without --scheduler ({exc})") from exc
     try:
-        client.register_plugin(SandboxCheck())
+        client.register_plugin(sandbox_check_plugin_class()())
         if require_sandbox:
             from autograder.engine.sandbox import SandboxUnavailable
 

@@ -64,10 +64,26 @@ def quat_angle(q1: np.ndarray, q2: np.ndarray) -> float:
 
 
 def home_position(model: mujoco.MjModel) -> np.ndarray:
-    """World position (3,) in metres of ``gripper_base`` when every joint is at zero."""
-    data = mujoco.MjData(model)
-    mujoco.mj_kinematics(model, data)
-    return data.body("gripper_base").xpos.copy()
+    """World position (3,) in metres of ``gripper_base`` when every joint is at zero.
+
+    That is where ``mj_kinematics`` puts the body at ``qpos0``: each body's offset from its parent
+    (``body_pos``, ``body_quat``) composed from the world down, with no joint moved. Composing the
+    chain directly gives the same numbers without making an ``MjData`` (a few milliseconds for this
+    scene), which matters because every :func:`arm_targets` call needs it.
+    """
+    chain = []
+    body = model.body("gripper_base").id
+    while body != 0:
+        chain.append(body)
+        body = int(model.body_parentid[body])
+    pos, quat = np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])
+    offset, turned = np.zeros(3), np.zeros(4)
+    for body in reversed(chain):
+        mujoco.mju_rotVecQuat(offset, model.body_pos[body], quat)
+        pos = pos + offset
+        mujoco.mju_mulQuat(turned, quat, model.body_quat[body])
+        quat = turned.copy()
+    return pos
 
 
 def arm_joint_ids(model: mujoco.MjModel) -> np.ndarray:
