@@ -110,6 +110,17 @@ def test_setup_makes_a_venv_on_an_externally_managed_python(course):
     assert (copy / ".setup-done").exists()
 
 
+def test_the_venv_imports_nbformat_without_building_a_grammar(course):
+    """Does the .venv that setup.sh made import nbformat without rfc3987-syntax (whose Lark grammar, built on import,
+    cost every nbgrader command and grading worker 2.3 s of CPU), as environment.txt's jsonschema pin intends?"""
+    copy, setup = course
+    assert setup.returncode == 0, setup.stderr[-3000:]
+    found = subprocess.run([str(copy / ".venv/bin/python"), "-c",
+                            "import sys, nbformat, jsonschema; print('rfc3987_syntax' in sys.modules, 'lark' in "
+                            "sys.modules)"], capture_output=True, text=True, check=True).stdout.split()
+    assert found == ["False", "False"]
+
+
 def _grade(copy: Path, out: Path, user: str | None) -> bytes:
     argv = [str(copy / ".venv/bin/python"), "-m", "autograder", "grade", "lab07_01", "--submissions",
             str(copy / "autograder/assignments/lab07_01/demo/submissions"), "--out", str(out), "--workers", "2"]
