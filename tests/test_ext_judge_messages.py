@@ -23,6 +23,7 @@ from autograder.core.picks import PickOutcome
 from autograder.core.recording import get_state, variant_from
 from autograder.core.verdict import Fail, judge
 from grasplab.grasps import Contact
+from grasplab.kinematics import arm_targets, quat_to_mat
 from grasplab.variants import build_variant
 
 BOX = {"xy": [0.5, 0.0], "half_size": [0.03, 0.02, 0.025], "mass": 0.2, "friction": 0.8, "shape": "box", "yaw": 0.0}
@@ -275,6 +276,104 @@ def test_rankings_are_judged_with_messages(candidates):
         assert ext_judges.synthesis_ranking(six, outputs(*[ok([candidates[0]])] * 6)) == {"lifted": 5, "objects": 6}
 
 
+# -- Grasp synthesis: the quaternion-order hint ------------------------------------------------
+
+DOWN = np.array([0.0, 1.0, 0.0, 0.0])  # 180 deg about x: gripper +z points down, the jaw closes along x
+FROM_PLUS_X = np.array([0.5, 0.5, -0.5, -0.5])  # gripper +z along -x, +y up, the jaw closing along y
+XYZW = ("Read in the order [x, y, z, w] it would be right: MuJoCo orders a quaternion [w, x, y, z], the scalar part "
+        "first.")
+TURNED = ("It is turned by about 180 deg, which is what a quaternion with its parts in the wrong order often gives: "
+          "MuJoCo's order is [w, x, y, z], the scalar part first.")
+
+
+def tilted(angle: float) -> np.ndarray:
+    """DOWN turned by ``angle`` rad about the gripper's own y: approach and jaw tilt by ``angle`` (a wrist roll)."""
+    return np.array([0.0, np.cos(angle / 2), 0.0, np.sin(angle / 2)])
+
+
+def pitched(angle: float) -> np.ndarray:
+    """DOWN turned by ``angle`` rad about the world x: the approach tilts by ``angle``, the jaw stays level."""
+    return np.array([-np.sin(angle / 2), np.cos(angle / 2), 0.0, 0.0])
+
+
+def test_the_wanted_approach_of_each_approach():
+    """Must gripper +z point down for a top grasp, at the object (against the side it comes from) for a side grasp,
+    and is there no wanted direction for an approach that is not one of the five?"""
+    assert ext_judges._wanted_approach("top").tolist() == [0.0, 0.0, -1.0]
+    assert {a: ext_judges._wanted_approach(a).tolist() for a in ("+x", "-x", "+y", "-y")} == \
+        {"+x": [-1.0, 0.0, 0.0], "-x": [1.0, 0.0, 0.0], "+y": [0.0, -1.0, 0.0], "-y": [0.0, 1.0, 0.0]}
+    assert ext_judges._wanted_approach("down") is None
+
+
+TURN_OK = [  # approach, quaternion, whether it passes every orientation check
+    ("top", DOWN, True), ("top", 1.0005 * DOWN, True), ("top", 1.002 * DOWN, False),  # norm within 1e-3 of 1
+    ("down", DOWN, False),  # an unknown approach has no right orientation
+    ("+x", FROM_PLUS_X, True), ("-y", np.array([0.0, 0.0, np.sqrt(0.5), np.sqrt(0.5)]), True),
+    ("+x", DOWN, False),  # reachable and level, but pointing down, not at the object
+    ("top", tilted(0.0011), False), ("top", tilted(0.01), False),  # a wrist roll of more than 1e-3 rad
+    ("top", pitched(np.radians(2.001)), False),  # an approach more than 2 deg off
+]
+
+
+@pytest.mark.parametrize(("approach", "quat", "right"), TURN_OK,
+                         ids=["down", "norm-1.0005", "norm-1.002", "unknown", "from-+x", "from--y", "+x-down",
+                              "roll-1.1e-3", "roll-0.01", "pitch-2.001deg"])
+def test_which_turns_pass_the_orientation_checks(box, approach, quat, right):
+    """Does _turn_ok pass a quaternion of a unit norm (within 1e-3) whose approach axis is within 2 deg of the wanted
+    one and which needs at most 1e-3 rad of wrist roll, and nothing for an unknown approach?"""
+    model = build_variant(box)
+    assert ext_judges._turn_ok(model, SimpleNamespace(approach=approach), np.r_[0.5, 0.0, 0.5, quat], quat) == right
+
+
+def exactly_at(make, angle: float, measure, limit: float) -> np.ndarray:
+    """``make(a)`` for the float ``a`` nearest ``angle`` (within 2000 float steps) at which ``measure`` of it is exactly
+    ``limit``: sines and cosines may round differently on another machine, so the exact one is looked for."""
+    for k in sorted(range(-2000, 2001), key=abs):
+        quat = make(angle + k * np.spacing(angle))
+        if measure(quat) == limit:
+            return quat
+    raise AssertionError(f"no angle near {angle} rad gives exactly {limit}")
+
+
+def test_the_orientation_limits_themselves_pass(box):
+    """Does _turn_ok pass a top candidate's quaternion that needs exactly 1e-3 rad of wrist roll, and one whose approach
+    axis is exactly 2 deg off (its cosine to straight down exactly cos 2 deg), the limits being included?"""
+    model = build_variant(box)
+    roll = exactly_at(tilted, 1e-3, lambda q: arm_targets(model, np.r_[0.5, 0.0, 0.5, q]).roll_residual, 1e-3)
+    pitch = exactly_at(pitched, np.radians(2.0), lambda q: quat_to_mat(q)[:, 2] @ np.array([0.0, 0.0, -1.0]),
+                       np.cos(np.radians(2.0)))
+    for quat in (roll, pitch):
+        assert ext_judges._turn_ok(model, SimpleNamespace(approach="top"), np.r_[0.5, 0.0, 0.5, quat], quat)
+
+
+def test_the_order_hint_of_a_candidate(box):
+    """Is a candidate whose quaternion is the right one written [x, y, z, w] told so (a top one and a side one), one
+    pointing straight up (180 deg from down) told it is turned by about 180 deg, and one merely tilted by 30 deg, or of
+    an unknown approach, told nothing?"""
+    model = build_variant(box)
+    top, side, unknown = (SimpleNamespace(approach=a) for a in ("top", "+x", "down"))
+    yawed = reference_ext.top_quat(0.3)  # [0, cos 0.15, sin 0.15, 0]: down, the jaw turned 0.3 rad
+    up = np.array([np.cos(0.25), 0.0, 0.0, np.sin(0.25)])  # up, turned 0.5 rad about z; cosine to down -1 - 2e-16
+
+    def hint(g, quat) -> str:
+        return ext_judges._order_hint(model, g, np.r_[0.5, 0.0, 0.5, quat])
+
+    assert hint(top, np.roll(yawed, -1)) == ". " + XYZW
+    assert hint(side, np.roll(FROM_PLUS_X, -1)) == ". " + XYZW
+    assert hint(top, up) == hint(top, [0.0, 0.0, 0.0, 1.0]) == ". " + TURNED
+    assert hint(top, tilted(np.radians(30.0))) == ""
+    assert hint(unknown, np.roll(yawed, -1)) == hint(unknown, up) == ""
+
+
+def test_a_candidate_pointing_up_is_told_it_is_turned(box, candidates):
+    """Is a top candidate whose grasp points straight up told its approach axis and that it is turned by about 180
+    deg?"""
+    g = synthesis.as_grasp(candidates[0])
+    up = g._replace(grasp=np.r_[g.grasp[:3], 0.0, 0.0, 0.0, 1.0])
+    assert ext_judges._candidate_problem(box, up) == \
+        "it is a top grasp, but its approach axis (gripper +z) is [0.0, 0.0, 1.0], not down. " + TURNED
+
+
 # -- Perception --------------------------------------------------------------------------------
 
 TRUE_POSE = [[0.5, 0.0, 0.425], 0.0, [0.03, 0.02, 0.025]]
@@ -354,6 +453,20 @@ def test_a_size_off_is_told_and_full_extents_are_pointed_out():
     assert message("perception_size", cases, outputs(ok([[0.5, 0.0, 0.425], 0.0, [0.06, 0.04, 0.05]]))) == \
         head + " They are about twice the right size: half_size holds half-extents, not full ones."
     assert ext_judges.perception_size(cases, outputs(ok(TRUE_POSE))) == {"worst_size_m": 0.0}
+
+
+def test_a_size_exactly_3_mm_off_passes_and_the_half_extent_hint_starts_at_3_mm():
+    """Is a half-size estimate exactly 3 mm off (the limit) accepted and 3.1 mm off refused, and are full extents
+    whose halves are exactly 3 mm off told that half_size holds half-extents, but not ones whose halves are 3.1 mm
+    off? (The box is 1.2 cm tall: 0.006 - 0.003 is exactly the float 0.003.)"""
+    cases = {"perception": [{**BOX, "half_size": [0.03, 0.02, 0.006]}]}
+    head = "a half-size estimate of the object in hidden scene 0 is more than 3 mm off."
+    centre = [0.5, 0.0, 0.406]
+    assert ext_judges.perception_size(cases, outputs(ok([centre, 0.0, [0.03, 0.02, 0.003]]))) == {"worst_size_m": 0.003}
+    assert message("perception_size", cases, outputs(ok([centre, 0.0, [0.03, 0.02, 0.0029]]))) == head
+    assert message("perception_size", cases, outputs(ok([centre, 0.0, [0.06, 0.04, 0.006]]))) == \
+        head + " They are about twice the right size: half_size holds half-extents, not full ones."
+    assert message("perception_size", cases, outputs(ok([centre, 0.0, [0.06, 0.04, 0.0058]]))) == head
 
 
 # -- Force closure: cones ----------------------------------------------------------------------

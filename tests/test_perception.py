@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from autograder.assignments.lab07_01 import reference
-from autograder.assignments.lab07_01_extensions.oracles.perception import observe, pose_errors
+from autograder.assignments.lab07_01_extensions.oracles.perception import decoy, decoy_variant, observe, pose_errors
 from autograder.assignments.lab07_01_extensions.reference import estimate_object_pose, min_area_rectangle
 from grasplab.variants import SceneVariant, sample_variant
 
@@ -80,3 +80,47 @@ def test_either_reading_of_a_box_counts_and_blame_stays_where_it_belongs():
     assert degrees.yaw > np.radians(5) and degrees.size < 1e-9
     turned = pose_errors(box, box.position, 0.5 + np.pi / 2, np.array(box.half_size))
     assert turned.yaw < 1e-9 and turned.size == pytest.approx(0.015)
+
+
+def test_the_decoy_is_another_box_elsewhere_turned_another_way():
+    """Is the decoy the box of half-sizes 5 x 4.5 x 1.5 cm at (0.25, -0.3) on the table, turned 1 rad further than the
+    true box, of the true box's mass, friction and shape, and does its scene hold it there with the gripper parked at
+    gantry x -0.35, y 0.35 (gripper_base at (0.15, 0.35, 0.8), its home less 0.35 m in x and plus 0.35 m in y)?"""
+    true = SceneVariant((0.5, 0.05), (0.02, 0.03, 0.025), 0.2, 0.8, yaw=0.5)
+    other = decoy_variant(true)
+    assert (other.xy, other.half_size, other.yaw) == ((0.25, -0.3), (0.05, 0.045, 0.015), 1.5)
+    assert (other.mass, other.friction, other.shape) == (0.2, 0.8, "box")
+    model, data = decoy(true)
+    np.testing.assert_allclose(data.body("target_object").xpos, [0.25, -0.3, 0.4 + 0.015], atol=1e-12)
+    np.testing.assert_allclose(data.body("target_object").xquat, [np.cos(0.75), 0.0, 0.0, np.sin(0.75)], atol=1e-12)
+    np.testing.assert_allclose(data.body("gripper_base").xpos, [0.15, 0.35, 0.8], atol=1e-12)
+    assert model.geom("target_object_geom").size.tolist() == [0.05, 0.045, 0.015]
+
+
+def test_the_default_yaw_tolerance_is_5_deg():
+    """Does pose_errors' yaw tolerance default to 5 deg: with x and y swapped, a yaw 5.5 deg off is a wrong yaw, so
+    the sizes are judged on their own (right), while 4.5 deg off the yaw picks the reading and the sizes are 15 mm
+    off?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.035, 0.04), 0.2, 0.8, yaw=0.5)
+    swapped = np.array([0.035, 0.02, 0.04])
+    wrong = pose_errors(box, box.position, 0.5 + np.radians(5.5), swapped)
+    assert wrong.yaw == pytest.approx(np.radians(5.5)) and wrong.size == pytest.approx(0.0, abs=1e-12)
+    close = pose_errors(box, box.position, 0.5 + np.radians(4.5), swapped)
+    assert close.yaw == pytest.approx(np.radians(4.5)) and close.size == pytest.approx(0.015)
+
+
+def test_a_yaw_exactly_at_the_tolerance_is_within_it():
+    """Is a yaw exactly yaw_tol off within it: with yaw_tol=0, an exactly right yaw (error exactly 0) still says which
+    size is x, so x and y swapped are 15 mm off?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.035, 0.04), 0.2, 0.8, yaw=0.5)
+    got = pose_errors(box, box.position, 0.5, np.array([0.035, 0.02, 0.04]), yaw_tol=0.0)
+    assert got.yaw == 0.0 and got.size == pytest.approx(0.015)
+
+
+def test_errors_of_an_estimate_given_as_columns():
+    """Does pose_errors read a position and half-sizes of any shape holding 3 numbers, e.g. columns (3, 1): a centre
+    3 mm along x and 4 mm along y off is 5 mm off, and one half-size 1 mm too long is 1 mm off?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.035, 0.04), 0.2, 0.8)
+    column = (box.position + [0.003, 0.004, 0.0]).reshape(3, 1)
+    got = pose_errors(box, column, 0.0, np.array([[0.021], [0.035], [0.04]]))
+    assert got == pytest.approx((0.005, 0.0, 0.001))

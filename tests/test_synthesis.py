@@ -11,6 +11,7 @@ from autograder.assignments.lab07_01_extensions import reference as reference_ex
 from autograder.assignments.lab07_01_extensions.oracles import synthesis
 from autograder.core.recording import variant_from
 from grasplab.grasps import Grasp
+from grasplab.kinematics import quat_to_mat
 from grasplab.variants import SHAPES, SceneVariant, build_variant
 
 N_OBJECTS = 45
@@ -87,3 +88,100 @@ def test_a_malformed_grasp_is_refused_with_its_shape():
         synthesis.as_grasp((np.zeros(6), np.zeros(7), 0.05, "top"))
     with pytest.raises(ValueError, match="NaN"):
         synthesis.as_grasp((np.zeros(7), np.full(7, np.nan), 0.05, "top"))
+
+
+def test_synthesis_objects_cover_their_ranges():
+    """Over 200 draws of each shape and 60 of any shape, is every synthesis object on its ranges and do the draws
+    cover them: a box with one half-side of 1.5-3.5 cm and one of 3-6.5 cm, either way round, half-height 2-6
+    cm; a cylinder or capsule of radius 1.5-4 cm and half-height from max(2 cm, 1.3 radius) to 7 cm; centre x 0.4-0.6
+    m, y -0.12-0.12 m; mass 0.3-1 kg; friction 0.4-0.8; any yaw; and does a draw of any shape give each shape?"""
+    rng = np.random.default_rng(5)
+    drawn = {shape: [synthesis.sample_object(rng, shape) for _ in range(200)] for shape in SHAPES}
+    for shape, objects in drawn.items():
+        assert {v.shape for v in objects} == {shape}
+    boxes = np.array([v.half_size for v in drawn["box"]])
+    narrow_first = (boxes[:, 0] >= 0.015) & (boxes[:, 0] <= 0.035) & (boxes[:, 1] >= 0.03) & (boxes[:, 1] <= 0.065)
+    long_first = (boxes[:, 1] >= 0.015) & (boxes[:, 1] <= 0.035) & (boxes[:, 0] >= 0.03) & (boxes[:, 0] <= 0.065)
+    assert np.all(narrow_first | long_first)
+    assert np.any(boxes[:, 0] < 0.03) and np.any(boxes[:, 1] < 0.03)  # both ways round
+    assert boxes[:, :2].min() < 0.017 and boxes[:, :2].max() > 0.063
+    assert 0.02 <= boxes[:, 2].min() < 0.021 and 0.059 < boxes[:, 2].max() <= 0.06
+    for shape in ("cylinder", "capsule"):
+        round_ = np.array([v.half_size for v in drawn[shape]])
+        radius = round_[:, 0]
+        assert np.all(round_[:, 1] == radius) and 0.015 <= radius.min() < 0.016 and 0.039 < radius.max() <= 0.04
+        assert np.all(round_[:, 2] >= np.maximum(0.02, 1.3 * radius)) and np.all(round_[:, 2] <= 0.07)
+        assert round_[:, 2].min() < 0.025 and round_[:, 2].max() > 0.068
+    every = [v for objects in drawn.values() for v in objects]
+    ranges = {"x": ([v.xy[0] for v in every], 0.4, 0.6), "y": ([v.xy[1] for v in every], -0.12, 0.12),
+              "mass": ([v.mass for v in every], 0.3, 1.0), "friction": ([v.friction for v in every], 0.4, 0.8),
+              "yaw": ([v.yaw for v in every], -np.pi, np.pi)}
+    for what, (values, low, high) in ranges.items():
+        margin = 0.05 * (high - low)
+        assert low <= min(values) < low + margin and high - margin < max(values) <= high, what
+    assert {synthesis.sample_object(rng).shape for _ in range(60)} == set(SHAPES)
+
+
+def test_a_trial_says_whether_the_grasp_lifted_and_how_far():
+    """Does a trial of the reference's first top grasp of a 300 g box say it lifted (True, a bool), the box about
+    15 cm up (execute_grasp lifts by 15 cm), and of the same grasp with the jaw open only 2 cm, narrower than the
+    4 cm box, that it did not (False), the box where it was?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.03, 0.03), 0.3, 0.8)
+    grasp = synthesis.candidates_of(box)[0]
+    lifted = synthesis.try_grasp(box, grasp)
+    assert lifted.lifted is True and 0.12 < lifted.rise < 0.16
+    dropped = synthesis.try_grasp(box, grasp._replace(width=0.02))
+    assert dropped.lifted is False and abs(dropped.rise) < 0.01
+
+
+def test_candidates_are_made_for_the_objects_yaw_and_shape():
+    """Are the candidates of a box turned by 0.3 rad made for its yaw (the first top grasp's jaw closing along the
+    box's own x, (cos 0.3, sin 0.3, 0), and 2 x 2 cm + 1 cm = 5 cm wide), and those of a cylinder for its shape
+    (every side grasp standing 2 cm out from its 2.5 cm radius, whatever its yaw)?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.03, 0.03), 0.3, 0.8, yaw=0.3)
+    first = synthesis.candidates_of(box)[0]
+    jaw = quat_to_mat(first.grasp[3:])[:, 0]
+    assert abs(jaw @ [np.cos(0.3), np.sin(0.3), 0.0]) == pytest.approx(1.0) and first.width == pytest.approx(0.05)
+    cylinder = SceneVariant((0.5, 0.0), (0.025, 0.025, 0.05), 0.3, 0.8, shape="cylinder", yaw=0.7)
+    sides = [g for g in synthesis.candidates_of(cylinder) if g.approach != "top"]
+    assert [round(float(np.linalg.norm(g.grasp[:2] - cylinder.xy)), 9) for g in sides] == [0.045] * 4
+
+
+def test_as_grasp_gives_floats_and_says_what_a_grasp_is():
+    """Does as_grasp turn integer poses and width into floats and keep the approach as text, and refuse a malformed
+    grasp or one holding an infinity in exactly these words?"""
+    g = synthesis.as_grasp(([0, 0, 1, 0, 1, 0, 0], [0, 0, 1, 0, 1, 0, 0], 1, "top"))
+    assert (g.pre_grasp.dtype, g.grasp.dtype, type(g.width), g.approach) == (np.float64, np.float64, float, "top")
+    with pytest.raises(ValueError) as malformed:
+        synthesis.as_grasp((np.zeros(7), np.zeros(7), 0.05))
+    assert str(malformed.value) == "a grasp must be Grasp(pre_grasp (7,), grasp (7,), width, approach)"
+    for bad in ((np.full(7, np.inf), np.zeros(7), 0.05, "top"), (np.zeros(7), np.zeros(7), float("nan"), "top")):
+        with pytest.raises(ValueError) as infinite:
+            synthesis.as_grasp(bad)
+        assert str(infinite.value) == "a grasp holds a NaN or an infinite number"
+
+
+def test_each_infeasibility_is_told_in_words_and_numbers():
+    """Does infeasible_because say which rule a grasp breaks, in full: a width outside (0, 0.12] m (the jaw's two 6 cm
+    fingers: 0 is outside, 0.12 inside), a pose beyond the gantry's reach, pre-grasp first, with its joint targets to
+    3 places (x, y, z less the gantry's home (0.5, 0, 0.8), then yaw and pitch), an orientation that needs a wrist
+    roll (tilted 0.01 rad about the jaw's normal), or the table?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.03, 0.03), 0.3, 0.8)
+    model = build_variant(box)
+    good = _top(box, box.position[2] + box.half_size[2] + 0.02, 0.05)  # gripper_base at z 0.48, pre-grasp at 0.58
+    jaw = "is outside the jaw's range (0, 0.120] m"
+    away = np.array([0.51234, 0, 0, 0, 0, 0, 0])
+    rolled = np.r_[0.0, np.cos(0.005), 0.0, np.sin(0.005)]  # down, then turned 0.01 rad about the gripper's y
+    reach = "pose is outside the gantry's joint ranges (targets"
+    for grasp, want in ((good._replace(width=0.12), ""), (good._replace(width=0.0), f"its width 0.000 m {jaw}"),
+                        (good._replace(width=0.1201), f"its width 0.120 m {jaw}"),
+                        (good._replace(pre_grasp=good.pre_grasp + away, grasp=good.grasp + away),
+                         f"its pre-grasp {reach} [0.512, 0.0, -0.22, 0.0, 0.0])"),
+                        (good._replace(grasp=good.grasp + away), f"its grasp {reach} [0.512, 0.0, -0.32, 0.0, 0.0])"),
+                        (good._replace(pre_grasp=np.r_[good.pre_grasp[:3], rolled]),
+                         "its pre-grasp orientation needs a wrist roll the gantry does not have"),
+                        (good._replace(grasp=np.r_[good.grasp[:3], rolled]),
+                         "its grasp orientation needs a wrist roll the gantry does not have"),
+                        (_top(box, 0.42, 0.05),
+                         "at its grasp pose, with the jaw open to its width, a gripper geom touches the table")):
+        assert synthesis.infeasible_because(model, grasp) == want
