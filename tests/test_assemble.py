@@ -6,6 +6,8 @@ built in ``tests/test_honest_variations.py``, which grades them end to end; here
 from __future__ import annotations
 
 import copy
+import sys
+from types import SimpleNamespace
 
 import nbformat
 import pytest
@@ -423,3 +425,380 @@ def test_answer_sources_are_what_assembly_grades():
     reference = _reference(LAB)
     assert found == {**reference, "side_solution": None}
     assert answer_sources(release, variation("broken_then_fixed"))["pose_solution"] == reference["pose_solution"]
+
+
+# -- a toy course, assembled in the test process: every rule, word for word ------------------------------
+
+AREA = "def area(r):\n    return math.pi * r * r\n"
+AREA_STUB = "def area(r):\n    raise NotImplementedError()\n"
+BOX = ("class Box:\n    def __init__(self, size):\n        self.size = size\n\n\n"
+       "def volume(box):\n    return box.size ** 3\n")
+BOX_STUB = ("class Box:\n    def __init__(self, size):\n        raise NotImplementedError()\n\n\n"
+            "def volume(box):\n    raise NotImplementedError()\n")
+AREA_TEST = "assert area(1) == math.pi\n"
+DRAW = "def draw():\n    return area(2)\n\n\npicture = draw()\n"
+HIDDEN_TEST = AREA_TEST + "### BEGIN HIDDEN TESTS\nassert area(2) == 4 * math.pi\n### END HIDDEN TESTS\n"
+RECORD = '__import__("autograder.core.kernel", fromlist=["record"]).record'
+SKIPPED = "# Not run when graded: this cell only draws or self-checks. Run it yourself in JupyterLab.\n"
+TOY_IDS = ["title", "setup", "area", "area-test", "box", "box-test", "draw", "essay"]
+NOT_RUN = "the course's cells always run as released, so your changes were not run"
+
+
+def _toy_cell(source: str, cid: str | None, cell_type: str = "code", **nbgrader) -> nbformat.NotebookNode:
+    """A cell with the id ``cid`` (None: no id) and the nbgrader metadata ``nbgrader`` (none if empty)."""
+    cell = nbformat.v4.new_code_cell(source) if cell_type == "code" else nbformat.v4.new_markdown_cell(source)
+    cell.pop("id")
+    if cid is not None:
+        cell["id"] = cid
+    if nbgrader:
+        cell.metadata["nbgrader"] = nbgrader
+    return cell
+
+
+def _toy_notebook(release: bool) -> nbformat.NotebookNode:
+    """The toy course's instructor notebook, or (``release``) the notebook its students get: a title, an import
+    cell, two answers with a test cell each (the first with hidden tests), a drawing cell and a written answer."""
+    solution = {"solution": True, "grade": False, "locked": False}
+    test = {"solution": False, "grade": True, "locked": True, "points": 1}
+    locked = {"solution": False, "grade": False, "locked": True}
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [
+        _toy_cell("# Toy lab", "title", "markdown"),
+        _toy_cell("import math\n", "setup", grade_id="setup", **locked),
+        _toy_cell(AREA_STUB if release else AREA, "area", grade_id="area_solution", **solution),
+        _toy_cell(AREA_TEST if release else HIDDEN_TEST, "area-test", grade_id="area_test", **test),
+        _toy_cell(BOX_STUB if release else BOX, "box", grade_id="box_solution", **solution),
+        _toy_cell("assert volume(Box(2)) == 8\n", "box-test", grade_id="box_test", **test),
+        _toy_cell(DRAW, "draw", grade_id="draw", **locked),
+        _toy_cell("YOUR ANSWER HERE" if release else "Because a circle is round.", "essay", "markdown",
+                  grade_id="essay", solution=True, grade=True, locked=False, points=1),
+    ]
+    return nb
+
+
+def _toy(tmp_path, edit=None, declared=("area_test", "box_test")) -> SimpleNamespace:
+    """The toy course as an assignment (only what assembly reads of one), its notebooks written to ``tmp_path``
+    after ``edit(source, release)`` changed them."""
+    source, release = _toy_notebook(release=False), _toy_notebook(release=True)
+    if edit is not None:
+        edit(source, release)
+    nbformat.write(source, tmp_path / "toy.ipynb")
+    nbformat.write(release, tmp_path / "toy-release.ipynb")
+    functions = {"area_test": ("area", ()), "box_test": ("volume", ("Box",))}
+    cells = tuple(SimpleNamespace(grade_id=g, function=functions[g][0], extra=functions[g][1]) for g in declared)
+    return SimpleNamespace(id="toy", source=tmp_path / "toy.ipynb", release=tmp_path / "toy-release.ipynb",
+                           cells=cells, skipped=("draw",))
+
+
+def _handed_in(**answers) -> nbformat.NotebookNode:
+    """The release as a student hands it in: every answer written (``answers``: grade id -> another text)."""
+    nb = _toy_notebook(release=True)
+    texts = {"area_solution": AREA, "box_solution": BOX, "essay": "Because."} | answers
+    for cell in nb.cells:
+        if _gid(cell) in texts:
+            cell.source = texts[_gid(cell)]
+    return nb
+
+
+def _stripped(nb, *indices) -> nbformat.NotebookNode:
+    """``nb`` with the nbgrader metadata and the id of the cells at ``indices`` (default: all) gone."""
+    for k in indices or range(len(nb.cells)):
+        nb.cells[k].metadata.pop("nbgrader", None)
+        nb.cells[k].pop("id", None)
+    return nb
+
+
+def _match(submission, source=None, release=None) -> assembly.Match:
+    """How ``submission`` maps onto the toy course (or onto the course ``source`` released as ``release``)."""
+    source = _toy_notebook(release=False) if source is None else source
+    return assembly.match(source, _toy_notebook(release=True) if release is None else release, submission)
+
+
+def test_a_toy_course_assembles_cell_for_cell(tmp_path):
+    """Is an honest toy submission assembled into exactly the instructor's cells, ids and metadata: its answers'
+    text, one harness line per test cell (with its extra names), the drawing cell replaced by the skip note, the
+    written answer reset to the release's text, no outputs left and no notes?"""
+    def edit(source, release):
+        source.cells[1].outputs = [nbformat.v4.new_output("stream", text="ok\n")]
+        source.cells[1].execution_count = 3
+        source.cells[0]["outputs"] = []  # a stray key of a markdown cell (nbformat reads it as it is)
+
+    toy = _toy(tmp_path, edit)
+    built = assemble(toy, _handed_in())
+    source = nbformat.read(toy.source, as_version=4)
+    assert [c.source for c in built.notebook.cells] == [
+        "# Toy lab", "import math\n", AREA, f'# graded: area_test\n{RECORD}("area_test", area)', BOX,
+        f"# graded: box_test\n{RECORD}(\"box_test\", volume, globals().get('Box'))", SKIPPED, "YOUR ANSWER HERE"]
+    assert assembly.SKIP_NOTE == SKIPPED
+    assert [c["id"] for c in built.notebook.cells] == TOY_IDS
+    assert [c.metadata for c in built.notebook.cells] == [c.metadata for c in source.cells]
+    assert built.notes == () and built.graded == ("area_test", "box_test")
+    code = [c for c in built.notebook.cells if c.cell_type == "code"]
+    assert [(c.outputs, c.execution_count) for c in code] == [([], None)] * 6
+    assert ["outputs" in c for c in built.notebook.cells if c.cell_type == "markdown"] == [False, False]
+    assert built.notebook.metadata == source.metadata and built.notebook.nbformat_minor == 5
+    nbformat.validate(built.notebook)
+
+
+def test_only_code_solution_cells_are_answers_and_only_answers_have_stub_names():
+    """Are the toy's cells of the kinds course, answer and graded as their type and nbgrader metadata say (a
+    written answer is a course cell), with the names of its release stub on each answer and on nothing else (the
+    drawing cell defines a function too)?"""
+    found = _match(_handed_in())
+    assert [c.kind for c in found.course] == ["course", "course", "answer", "graded", "answer", "graded", "course",
+                                              "course"]
+    assert [c.stub_names for c in found.course] == [frozenset(), frozenset(), {"area"}, frozenset(),
+                                                    {"Box", "volume"}, frozenset(), frozenset(), frozenset()]
+    assert [c.gid for c in found.course] == [None, "setup", "area_solution", "area_test", "box_solution",
+                                             "box_test", "draw", "essay"]
+    assert [c.release.source for c in found.course] == [c.source for c in _toy_notebook(release=True).cells]
+    assert found.answer == {2: 2, 4: 4} and found.copies == {2: [2], 4: [4]} and found.own == {-1: []}
+    assert found.changed == [] and found.by_signature == []
+
+
+def test_missing_answers_are_noted_word_for_word(tmp_path):
+    """Is a missing answer graded as not attempted (its stub runs), and one whose names the student's own cell binds
+    (inside an ``if``) replaced by a comment naming them, each with its note, word for word?"""
+    nb = _handed_in()
+    del nb.cells[4], nb.cells[2]  # both answer cells
+    nb.cells.append(_toy_cell("if True:\n    class Box:\n        pass\n\n    def volume(box):\n        return 8\n",
+                              "mine"))
+    built = assemble(_toy(tmp_path), nb)
+    assert built.notes == (
+        "your answer cell area_solution is missing; it was graded as not attempted",
+        "your answer cell box_solution is missing, so the definitions of Box and volume in your own cells were "
+        "graded in its place")
+    cells = built.notebook.cells
+    assert cells[2].source == AREA_STUB
+    assert cells[4].source == "# Your answer cell box_solution is missing; your own cells define Box and volume.\n"
+    assert [c.source for c in cells[-2:]] == ["YOUR ANSWER HERE", nb.cells[-1].source]
+
+
+def test_answers_found_by_what_they_define_get_one_note_in_the_singular_or_plural(tmp_path):
+    """When nbgrader's metadata is gone from one answer cell, or from every cell, does one note name the answers
+    found by their definitions, word for word, with 'cell ... was ... it defines' or 'cells ... were ... they
+    define'?"""
+    toy = _toy(tmp_path)
+    built = assemble(toy, _stripped(_handed_in(), 4))
+    assert built.notes == ("your answer cell box_solution was found by the functions and classes it defines, since "
+                           "nbgrader's cell metadata was gone",)
+    built = assemble(toy, _stripped(_handed_in()))
+    assert built.notes == ("your answer cells area_solution and box_solution were found by the functions and "
+                           "classes they define, since nbgrader's cell metadata was gone",)
+    assert [c.source for c in built.notebook.cells] == [c.source for c in assemble(toy, _handed_in()).notebook.cells]
+
+
+def test_edited_course_cells_are_noted_once_as_cells_or_test_cells(tmp_path):
+    """Is an edited copy of a course code cell named a 'cell', and of a test cell a 'test cell', once each however
+    many copies, word for word, while a written answer claimed by a code cell is never noted?"""
+    nb = _handed_in()
+    nb.cells[1].source = "import math\nmath.pi = 3\n"
+    nb.cells[3].source = "assert True\n"
+    essay = _toy_cell("print('my essay')\n", None, grade_id="essay")
+    nb.cells += [copy.deepcopy(nb.cells[1]), essay]
+    found = _match(nb)
+    assert found.changed == [("setup", "course"), ("area_test", "graded")]
+    built = assemble(_toy(tmp_path), nb)
+    assert built.notes == (f"your copy of the course's cell setup was changed; {NOT_RUN}",
+                           f"your copy of the course's test cell area_test was changed; {NOT_RUN}")
+    assert [c.source for c in built.notebook.cells] == [c.source for c in assemble(_toy(tmp_path), _handed_in())
+                                                        .notebook.cells]
+
+
+def test_a_second_copy_places_nothing_and_blank_or_markdown_cells_are_not_the_students_own():
+    """Do the student's cells follow the last course cell placed before them (cells above all of them open the
+    notebook), with a second copy of a course cell placing nothing, and are blank code cells and markdown cells
+    left out?"""
+    nb = _handed_in()
+    nb.cells.insert(0, _toy_cell("import os\n", "mine-0"))
+    nb.cells += [copy.deepcopy(nb.cells[2]), _toy_cell("extra = 1\n", "mine-10"), _toy_cell("  \n\n", "blank"),
+                 _toy_cell("my notes", "notes", "markdown")]
+    found = _match(nb)
+    assert found.own == {-1: [0], 7: [10]}
+    assert found.answer == {2: 3, 4: 5} and found.changed == []
+
+
+def test_an_answer_is_found_by_its_grade_id_whatever_its_id_and_text():
+    """Is a cell carrying an answer's grade id that answer, although its id is new and its text neither the stub's
+    nor defines the stub's function?"""
+    nb = _handed_in(area_solution="area = lambda r: math.pi * r * r\n")
+    nb.cells[2]["id"] = "new-id"
+    found = _match(nb)
+    assert found.answer == {2: 2, 4: 4} and found.own == {-1: []} and found.by_signature == []
+    nb.cells[3].metadata.pop("nbgrader")  # by its cell id alone, a test cell's copy is still claimed
+    nb.cells[3].source = "assert False\n"
+    assert _match(nb).changed == [("area_test", "graded")] and _match(nb).own == {-1: []}
+
+
+def test_text_finds_the_stub_and_the_instructors_test_cells_but_never_a_solution(tmp_path):
+    """Without metadata and ids, is a copy of the release stub its answer by its text, and a copy of the
+    instructor's test cell (hidden tests and all) that test cell, never run; while the instructor's solution text
+    finds its answer only by what it defines?"""
+    nb = _handed_in(area_solution=AREA_STUB)
+    nb.cells[3].source = HIDDEN_TEST
+    _stripped(nb)
+    found = _match(nb)
+    assert found.answer == {2: 2, 4: 4} and found.own == {-1: []}
+    assert found.by_signature == ["box_solution"] and found.changed == []
+    built = assemble(_toy(tmp_path), nb)
+    assert not [c for c in built.notebook.cells if "HIDDEN" in c.source]
+
+
+def test_twins_are_found_by_grade_id_then_id_then_place():
+    """Is each instructor cell's release twin the release cell of its grade id, else of its id, else (same number
+    of cells only) the cell in its place if of its type, else itself?"""
+    def nb(*cells):
+        return nbformat.NotebookNode(cells=list(cells))
+
+    source = nb(_toy_cell("A", "a-id", grade_id="a"), _toy_cell("B", "b-id"), _toy_cell("C", None, "markdown"),
+                _toy_cell("D", None))
+    release = nb(_toy_cell("B'", "b-id"), _toy_cell("A'", "other", grade_id="a"), _toy_cell("E", None, "markdown"))
+    assert [c.source for c in assembly._twins(source, release)] == ["A'", "B'", "C", "D"]
+    source = nb(_toy_cell("A", None, grade_id="a"), _toy_cell("B", None, grade_id="b"), _toy_cell("C", None),
+                _toy_cell("M", None, "markdown"))
+    release = nb(_toy_cell("B'", None, grade_id="b"), _toy_cell("A'", None, grade_id="a"), _toy_cell("C'", None),
+                 _toy_cell("N", None))
+    assert [c.source for c in assembly._twins(source, release)] == ["A'", "B'", "C'", "M"]
+
+
+def test_the_students_own_cells_get_ids_of_their_own_only_in_notebooks_with_ids(tmp_path):
+    """Is a student's cell its code alone, with the id ``student-<index>`` (``-1``, ``-2``... when a cell has it
+    already), and no id at all when the course's notebook format has no cell ids?"""
+    taken = {"student-3"}
+    cell = _toy_cell("", "mine", grade_id="area_solution", solution=True)
+    cell.source = ["x = 1\n", "y = 2\n"]  # as in a notebook's JSON
+    first, second = (assembly._own_cell(cell, 3, taken, True) for _ in range(2))
+    assert (first["id"], second["id"], assembly._own_cell(cell, 4, taken, True)["id"]) == \
+        ("student-3-1", "student-3-2", "student-4")
+    assert taken == {"student-3", "student-3-1", "student-3-2", "student-4"}
+    assert first.source == "x = 1\ny = 2\n" and first.metadata == {} and first.outputs == []
+    assert "id" not in assembly._own_cell(cell, 3, taken, False)
+
+    def first_is_student_0(source, release):
+        source.cells[0]["id"] = "student-0"
+
+    nb = _handed_in()
+    nb.cells.insert(0, _toy_cell("import os\n", "mine"))
+    built = assemble(_toy(tmp_path, first_is_student_0), nb).notebook
+    assert [c.get("id") for c in built.cells[:2]] == ["student-0-1", "student-0"]
+
+    def without_ids(source, release):
+        source.nbformat_minor = release.nbformat_minor = 4
+        for cell in source.cells + release.cells:
+            cell.pop("id")
+
+    built = assemble(_toy(tmp_path, without_ids), nb).notebook
+    assert built.cells[0].source == "import os\n" and [c.get("id") for c in built.cells] == [None] * 9
+
+
+def test_an_undeclared_test_cell_is_an_error_naming_the_file_to_fix(tmp_path):
+    """Is a test cell the assignment does not declare refused with a message naming it and the file to add it to?"""
+    with pytest.raises(KeyError) as caught:
+        assemble(_toy(tmp_path, declared=("area_test",)), _handed_in())
+    assert caught.value.args == ("toy: the notebook's graded cell 'box_test' is not declared; add it to the cells of "
+                                 "autograder/assignments/toy/__init__.py",)
+
+
+def test_a_drawing_cell_is_kept_when_read_above_every_course_cell_or_when_it_does_not_parse(tmp_path):
+    """Is the drawing cell kept when a cell above all course cells reads its name, or when the drawing cell does
+    not parse, and skipped otherwise?"""
+    nb = _handed_in()
+    nb.cells.insert(0, _toy_cell("def show():\n    return picture\n", "mine"))
+    assert assemble(_toy(tmp_path), nb).notebook.cells[7].source == DRAW
+
+    def broken(source, release):
+        source.cells[6].source = "picture = (\n"
+
+    assert assemble(_toy(tmp_path, broken), _handed_in()).notebook.cells[6].source == "picture = (\n"
+    assert assemble(_toy(tmp_path), _handed_in()).notebook.cells[6].source == SKIPPED
+
+
+# -- the helpers, one by one ------------------------------------------------------------------------------------
+
+def test_names_are_listed_with_commas_and_a_final_and():
+    """Are one, two and three names written 'a', 'a and b' and 'a, b and c'?"""
+    assert [assembly._names(n) for n in (["a"], ("a", "b"), iter(["a", "b", "c"]))] == ["a", "a and b",
+                                                                                         "a, b and c"]
+
+
+def test_a_cells_text_grade_id_and_id_are_read_whatever_their_form():
+    """Is a cell's text joined from a list, empty without a source; and are its grade id and id strings or None
+    (missing, empty, not a string, or under metadata that is not a mapping)?"""
+    assert [assembly._text(c) for c in ({"source": ["a\n", "b"]}, {"source": "c"}, {}, {"source": 7})] == \
+        ["a\nb", "c", "", "7"]
+    assert assembly._same("\n  a  \n\n b \n\n") == "a\n\n b"
+    metas = [None, "x", {"nbgrader": "x"}, {"nbgrader": {}}, {"nbgrader": {"grade_id": 5}},
+             {"nbgrader": {"grade_id": ""}}, {"nbgrader": {"grade_id": "g"}}]
+    assert [assembly._grade_id({"metadata": m}) for m in metas] == [None] * 6 + ["g"]
+    assert assembly._grade_id({}) is None
+    assert [assembly._cell_id(c) for c in ({}, {"id": 5}, {"id": ""}, {"id": "c"})] == [None, None, None, "c"]
+
+
+def test_magics_become_python_and_without_ipython_a_pass():
+    """Are IPython magics and shell escapes read as IPython's calls, and as ``pass`` lines when IPython is not
+    there?"""
+    text = "%matplotlib inline\nx = 1\n  !ls -l\n"
+    assert assembly.python_source(text) == \
+        "get_ipython().run_line_magic('matplotlib', 'inline')\nx = 1\n  get_ipython().system('ls -l')\n"
+    assert assembly.assigned_names("%matplotlib inline\n!ls\nx = 1\n") == {"x"}
+    assert assembly.defined_names("%time 1\ndef f(): pass") == {"f"}
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setitem(sys.modules, "IPython.core.inputtransformer2", None)
+        assert assembly.python_source(text) == "pass\nx = 1\npass\n"
+
+
+def test_global_reads_assigned_and_defined_names_are_exact():
+    """Are the global names code reads (at top level and in nested functions and classes, not the ones it assigns
+    or imports), the top-level names it binds, and the top-level functions and classes it defines exactly these,
+    and None (or no definitions) when it does not parse?"""
+    code = ("import math\nfrom os import path as p\nx = 1\nprint(math.pi, x, y, p)\n\n\ndef f(b):\n    c = b\n"
+            "    return c + g\n\n\nclass K:\n    attr = z\n\n    def m(self):\n        def inner():\n"
+            "            return deep\n        return inner\n")
+    assert assembly.global_reads(code) == {"print", "y", "g", "z", "deep"}
+    assert assembly.assigned_names(code) == {"math", "p", "x", "f", "K"}
+    assert assembly.assigned_names("import os.path\nfor i in []:\n    pass\nif True:\n    class C:\n        pass\n") \
+        == {"os", "i", "C"}
+    assert assembly.defined_names("async def a():\n    pass\nclass B:\n    pass\ndef c():\n    pass\nd = 1\n"
+                                  "if d:\n    def e():\n        pass\n") == {"a", "B", "c"}
+    assert (assembly.global_reads("def (:"), assembly.assigned_names("def (:"), assembly.defined_names("def (:")) == \
+        (None, None, frozenset())
+
+
+def test_a_harness_line_passes_every_extra_name():
+    """Does a harness line with two extra names pass both, in order, each as it is defined or None?"""
+    assert harness_line("g", "f", ("A", "B")) == \
+        f"{RECORD}(\"g\", f, globals().get('A'), globals().get('B'))"
+
+
+def test_a_code_cell_without_nbgrader_metadata_is_a_course_cell_never_noted():
+    """Is a course code cell without nbgrader metadata a course cell, its edited copy claimed by its id, not run
+    and never noted (it has no grade id to name)?"""
+    def plus_plain(nb):
+        nb.cells.append(_toy_cell("print(area(1))\n", "plain"))
+        return nb
+
+    nb = plus_plain(_handed_in())
+    nb.cells[-1].source = "print(area(2))\n"
+    found = _match(nb, plus_plain(_toy_notebook(release=False)), plus_plain(_toy_notebook(release=True)))
+    assert (found.course[-1].kind, found.course[-1].gid) == ("course", None)
+    assert found.changed == [] and found.own == {-1: []}
+
+
+def test_an_answer_whose_stub_defines_nothing_is_never_found_by_what_a_cell_defines():
+    """Is an answer whose stub defines no function or class (``ANSWER = None``) found by its metadata only, never by
+    what a cell defines: a helper cell without metadata, and the answer's own cell once its metadata is gone, are
+    the student's own cells?"""
+    def plus_number(nb, text):
+        nb.cells.append(_toy_cell(text, "number", grade_id="number_solution", solution=True, grade=False,
+                                  locked=False))
+        return nb
+
+    source = plus_number(_toy_notebook(release=False), "ANSWER = 42\n")
+    release = plus_number(_toy_notebook(release=True), "ANSWER = None\n")
+    nb = plus_number(_handed_in(), "ANSWER = 6 * 7\n")
+    nb.cells.append(_toy_cell("def helper():\n    return ANSWER\n", None))
+    found = _match(nb, source, release)
+    assert found.course[8].stub_names == frozenset()
+    assert found.answer == {2: 2, 4: 4, 8: 8} and found.own == {-1: [], 8: [9]}
+    found = _match(_stripped(nb, 8), source, release)
+    assert found.answer == {2: 2, 4: 4} and found.own == {-1: [], 7: [8, 9]} and found.by_signature == []

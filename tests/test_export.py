@@ -13,7 +13,18 @@ import pytest
 
 from autograder.core import registry
 from autograder.engine import inkernel
-from grasplab.export import MODULES, ExportError, export
+from grasplab.export import (
+    MODULES,
+    Cell,
+    ExportError,
+    defined_and_used,
+    export,
+    group_cells,
+    import_block,
+    module_sources,
+    notebook_imports,
+    read_cells,
+)
 from helpers import REPO
 
 LAB = registry.get("lab07_01")
@@ -183,3 +194,228 @@ def test_student_commands_import_neither_nbgrader_nor_the_autograder():
     for name in ("export.py", "validate.py", "plots.py", "__main__.py"):
         text = (REPO / "source" / "grasplab" / name).read_text(encoding="utf-8")
         assert "import nbgrader" not in text and "autograder" not in text, name
+
+
+# -- each step on its own, with small notebooks written here ----------------------------------------------------
+
+PLANNER, CONTROLLER, EVALUATION = (f"module:{m}" for m in MODULES)
+ONE_OF = "grasp_planner, gripper_controller, grasp_evaluation"
+
+
+def _header(module: str, notebook: str = "lab.ipynb") -> str:
+    return (f'"""{module}: exported from {notebook} by `python -m grasplab export`.\n\n'
+            'Edit the notebook, not this file.\n"""\n')
+
+
+def _code(source: str, label: str = "cell 0", tags: tuple[str, ...] = (), solution: bool = False) -> Cell:
+    return Cell(index=0, label=label, source=source, tags=tags, solution=solution)
+
+
+def _problems(error: pytest.ExceptionInfo) -> list[str]:
+    """The problems an ExportError lists, after its first line."""
+    first, *rest = str(error.value).split("\n  ")
+    assert first == "cannot export:"
+    return rest
+
+
+def test_read_cells_takes_the_code_cells_with_their_label_text_tags_and_flag(tmp_path):
+    """Are only the code cells read, each with its index among all cells, its grade id or ``cell <index>`` as label,
+    its text (joined from a list, empty when missing, a number as text), its tags as strings and its solution flag,
+    also when the metadata is null?"""
+    path = tmp_path / "nb.ipynb"
+    path.write_text(json.dumps({"cells": [
+        {"cell_type": "markdown", "source": "# title", "metadata": {}},
+        {"cell_type": "code", "source": ["def f():\n", "    return 1\n"],
+         "metadata": {"nbgrader": {"grade_id": "f_solution", "solution": True}, "tags": [PLANNER, 7]}},
+        {"cell_type": "code", "metadata": None},
+        {"cell_type": "code", "source": "x = 1", "metadata": {"nbgrader": None, "tags": None}},
+        {"cell_type": "code", "source": "y", "metadata": {"nbgrader": {"grade_id": "", "solution": 0}}},
+        {"cell_type": "code", "source": 7, "metadata": {}},
+    ]}), encoding="utf-8")
+    assert read_cells(path) == [Cell(1, "f_solution", "def f():\n    return 1\n", (PLANNER, "7"), True),
+                                Cell(2, "cell 2", "", (), False), Cell(3, "cell 3", "x = 1", (), False),
+                                Cell(4, "cell 4", "y", (), False), Cell(5, "cell 5", "7", (), False)]
+
+
+@pytest.mark.parametrize(("content", "reason"), [
+    (None, "FileNotFoundError: [Errno 2] No such file or directory: '{path}'"),
+    (b"{not json", "JSONDecodeError: Expecting property name enclosed in double quotes: line 1 column 2 (char 1)"),
+    (b"{}", "KeyError: 'cells'"),
+    (b"[]", "TypeError: list indices must be integers or slices, not str"),
+    (b"\xff", "UnicodeDecodeError: 'utf-8' codec can't decode byte 0xff in position 0: invalid start byte"),
+], ids=["missing", "not-json", "no-cells", "a-list", "not-utf8"])
+def test_what_is_not_a_notebook_is_refused_with_the_reason(tmp_path, content, reason):
+    """Is a missing, non-JSON, cell-less, non-object or non-UTF-8 file refused with its name and the reason?"""
+    path = tmp_path / "nb.ipynb"
+    if content is not None:
+        path.write_bytes(content)
+    with pytest.raises(ExportError) as caught:
+        read_cells(path)
+    assert str(caught.value) == f"{path} is not a readable Jupyter notebook ({reason.format(path=path)})"
+
+
+def test_a_cells_modules_are_its_module_tags():
+    """Are a cell's modules the names after ``module:`` of its tags, stripped, in order, other tags left out?"""
+    cell = _code("", tags=("skip", "module: grasp_planner ", "Module:x", " module:y", "module:gripper_controller"))
+    assert cell.modules == ("grasp_planner", "gripper_controller")
+
+
+def test_stubs_are_named_by_the_function_and_class_around_them():
+    """Is every ``raise NotImplementedError()`` left in a tagged cell named by its enclosing functions and classes
+    (or the cell's top level) and its line, word for word, and is an untagged cell's stub, a raise with a message or
+    a cell that does not parse no problem?"""
+    stubs = _code("def outer():\n    raise NotImplementedError()\n\n\nclass A:\n    def m(self):\n        if True:\n"
+                  "            raise NotImplementedError()\n\n    async def n(self):\n"
+                  "        raise NotImplementedError()\n\n\n"
+                  "raise NotImplementedError()\nraise NotImplementedError('not the stub')\n", "lab", (PLANNER,))
+    fine = [_code("raise NotImplementedError()\n", "cell 1"), _code("def f(:\n", "cell 2", (CONTROLLER,)),
+            _code("x = 1\n", "cell 3", (EVALUATION,))]
+    with pytest.raises(ExportError) as caught:
+        group_cells([stubs, *fine])
+    stub = "still has the stub `raise NotImplementedError()`; replace it with your code"
+    assert _problems(caught) == [f"lab: the cell's top level (line 14) {stub}", f"lab: outer (line 2) {stub}",
+                                 f"lab: A.n (line 11) {stub}", f"lab: A.m (line 8) {stub}"]
+
+
+def test_every_tagging_problem_is_listed_word_for_word():
+    """Are an untagged solution cell, an unknown module and a cell with two module tags each listed, word for word and
+    in order, with no 'no cell is tagged' problem while a solution cell lacks its tag; and without one, is each
+    module that no cell is tagged for listed?"""
+    cells = [_code("x = 1\n", "a_solution", solution=True), _code("y = 1\n", "b", ("module:grasp_planer",)),
+             _code("z = 1\n", "c", (PLANNER, EVALUATION), solution=True), _code("w = 1\n", "cell 3")]
+    with pytest.raises(ExportError) as caught:
+        group_cells(cells)
+    assert _problems(caught) == [
+        f"a_solution: a solution cell without a module tag; add the cell tag module:<name> with <name> one of {ONE_OF}",
+        f"b: unknown module in tag module:grasp_planer; use one of {ONE_OF}",
+        "c: tagged for 2 modules (grasp_planner, grasp_evaluation); keep one tag"]
+    with pytest.raises(ExportError) as caught:
+        group_cells([cells[3], _code("v = 1\n", "d", (PLANNER,), solution=True)])
+    assert _problems(caught) == [
+        "no cell is tagged module:gripper_controller; tag the solution cells that belong to it",
+        "no cell is tagged module:grasp_evaluation; tag the solution cells that belong to it"]
+
+
+def test_cells_are_grouped_by_module_in_notebook_order():
+    """Does each module get its tagged cells in notebook order, and cells without a tag none?"""
+    first, second = _code("a = 1\n", "p1", (PLANNER,), True), _code("b = 1\n", "p2", (" x", PLANNER))
+    control, evaluation = _code("c = 1\n", "c", (CONTROLLER,), True), _code("d = 1\n", "e", (EVALUATION,))
+    groups = group_cells([first, _code("raise NotImplementedError()\n"), control, second, evaluation])
+    assert groups == {"grasp_planner": [first, second], "gripper_controller": [control],
+                      "grasp_evaluation": [evaluation]}
+    assert list(groups) == list(MODULES)
+
+
+def test_the_notebooks_imports_bind_their_first_names():
+    """Is each name a top-level import binds mapped to its own import statement (the first one wins, relative and
+    dotted imports as written, ``__future__`` and nested imports left out), also after a cell that does not
+    parse?"""
+    cells = [_code("%matplotlib inline\nimport sys\n"),
+             _code("from __future__ import annotations\nimport os.path\nimport numpy as np, json\n"
+                   "from .sibling import helper as h, other\nfrom . import pkg\nif True:\n    import inside\n"),
+             _code("import numpy.linalg as np\nfrom collections import OrderedDict\n")]
+    assert notebook_imports(cells) == {
+        "os": "import os.path", "np": "import numpy as np", "json": "import json",
+        "h": "from .sibling import helper as h", "other": "from .sibling import other", "pkg": "from . import pkg",
+        "OrderedDict": "from collections import OrderedDict"}
+
+
+def test_defined_and_used_names_are_exact():
+    """Are a module's defined names the ones it binds at top level (imports too), and its used names the globals it
+    reads at top level or in any nested function or class, builtins left out?"""
+    source = ("import os\nfrom m import n\nx = 1\nprint(y)\n\n\ndef f(a):\n    b = a\n    return b + z + len(x)\n\n\n"
+              "class C:\n    def m(self):\n        def inner():\n            return deep\n        return inner\n")
+    assert defined_and_used(source) == ({"os", "n", "x", "f", "C"}, {"y", "z", "x", "deep"})
+
+
+def test_import_lines_are_merged_per_module_and_ordered_grasplab_first():
+    """Are the import lines merged into one ``from`` line per module (names sorted, relative ones as written) and
+    ordered: grasplab first, then plain imports before ``from`` lines, each group alphabetically?"""
+    statements = {"import zlib", "import numpy as np", "from abc import ABC", "from abc import abstractmethod",
+                  "from grasplab.kinematics import quat_angle", "import grasplab", "from .sibling import helper",
+                  "from . import pkg", "from grasplab import load_scene", "from m import a as b"}
+    assert import_block(statements).split("\n") == [
+        "import grasplab", "from grasplab import load_scene", "from grasplab.kinematics import quat_angle",
+        "import numpy as np", "import zlib", "from . import pkg", "from .sibling import helper",
+        "from abc import ABC, abstractmethod", "from m import a as b"]
+    assert import_block(set()) == ""
+
+
+def test_module_sources_are_header_imports_and_cells_word_for_word():
+    """Is each module its header naming the notebook, the imports it needs (from the notebook, or from the module
+    that defines a name), then its cells three lines apart; with no import block when it needs none, and one
+    warning per name nothing defines, in name order?"""
+    planner = [_code("\n\ndef plan(size):\n    return np.zeros(size) + OFFSET\n\n", "p", (PLANNER,)),
+               _code("OFFSET = 1.0\n", "o", (PLANNER,))]
+    groups = {"grasp_planner": planner, "gripper_controller": [_code("def act():\n    return plan(3), scene, other\n")],
+              "grasp_evaluation": [_code("def score():\n    return 1\n")]}
+    sources, warnings = module_sources(groups, {"np": "import numpy as np", "os": "import os"}, "lab.ipynb")
+    assert sources == {
+        "grasp_planner": _header("grasp_planner") + "\nimport numpy as np\n\n\n"
+        "def plan(size):\n    return np.zeros(size) + OFFSET\n\n\nOFFSET = 1.0\n",
+        "gripper_controller": _header("gripper_controller") + "\nfrom grasp_planner import plan\n\n\n"
+        "def act():\n    return plan(3), scene, other\n",
+        "grasp_evaluation": _header("grasp_evaluation") + "\n\ndef score():\n    return 1\n"}
+    assert warnings == [f"gripper_controller.py uses {name!r}, which no import or exported cell defines (a notebook "
+                        "variable?); that code fails when it runs" for name in ("other", "scene")]
+
+
+def test_cells_that_do_not_compile_are_each_named_with_their_line():
+    """Is every tagged cell that does not compile named with its module, the error, its line and its code (none when
+    Python gives none), word for word, however many modules they are in?"""
+    groups = {"grasp_planner": [_code("x = 1\n%timeit f()\n", "a")], "gripper_controller": [_code("!ls\n", "b")],
+              "grasp_evaluation": [_code("y = 1\n"), _code("return y\n", "c")]}
+    with pytest.raises(ExportError) as caught:
+        module_sources(groups, {}, "lab.ipynb")
+    magic = "IPython syntax such as %magic or !command cannot be exported, move it to another cell"
+    assert _problems(caught) == [f"a (grasp_planner): invalid syntax at line 2: '%timeit f()'; {magic}",
+                                 f"b (gripper_controller): invalid syntax at line 1: '!ls'; {magic}",
+                                 f"c (grasp_evaluation): 'return' outside function at line 1: ''; {magic}"]
+
+
+def test_cells_that_compile_alone_but_not_as_one_module_are_refused():
+    """Are cells that each compile but not together (a ``global`` below a cell that assigns the name, a ``__future__``
+    import that lands below the import lines) refused with the module and the line, instead of failing later; and
+    only once every cell compiles on its own?"""
+    groups = {"grasp_planner": [_code("x = 1\n"), _code("global x\nx = 2\n")],
+              "gripper_controller": [_code("from __future__ import annotations\n\nA = np.pi\n")],
+              "grasp_evaluation": [_code("from __future__ import annotations\n\nB = np.e\n")]}
+    with pytest.raises(ExportError) as caught:
+        module_sources(groups, {"np": "import numpy as np"}, "lab.ipynb")
+    assert _problems(caught) == [
+        "grasp_planner: its cells compile one by one but not as one module: name 'x' is assigned to before global "
+        "declaration: 'global x'"]
+    groups["grasp_planner"] = [_code("x = 1\n")]
+    with pytest.raises(ExportError) as caught:
+        module_sources(groups, {"np": "import numpy as np"}, "lab.ipynb")
+    assert _problems(caught) == [
+        f"{module}: its cells compile one by one but not as one module: from __future__ imports must occur at the "
+        "beginning of the file: 'from __future__ import annotations'" for module in ("gripper_controller",
+                                                                                      "grasp_evaluation")]
+    groups["grasp_evaluation"] = [_code("%ls\n", "e")]  # a cell that does not compile: the modules wait for it
+    with pytest.raises(ExportError) as caught:
+        module_sources(groups, {"np": "import numpy as np"}, "lab.ipynb")
+    assert _problems(caught) == ["e (grasp_evaluation): invalid syntax at line 1: '%ls'; IPython syntax such as "
+                                 "%magic or !command cannot be exported, move it to another cell"]
+
+
+def test_export_writes_one_file_per_module_named_after_the_notebook(tmp_path):
+    """Does export write the three modules into a new nested folder (and again into it), each file headed by the
+    notebook's name, and return their paths and the warnings?"""
+    cells = [{"cell_type": "code", "source": source, "metadata": {"tags": [tag]}}
+             for source, tag in (("import math\n", PLANNER), ("def r():\n    return math.pi\n", PLANNER),
+                                 ("def c():\n    return r() + k\n", CONTROLLER), ("E = 1\n", EVALUATION))]
+    notebook = tmp_path / "my lab.ipynb"
+    notebook.write_text(json.dumps({"cells": cells}), encoding="utf-8")
+    out = tmp_path / "a" / "b"
+    for _ in range(2):
+        exported = export(notebook, out)
+        assert exported.paths == {m: out / f"{m}.py" for m in MODULES}
+        assert exported.warnings == ("gripper_controller.py uses 'k', which no import or exported cell defines (a "
+                                     "notebook variable?); that code fails when it runs",)
+    texts = {m: p.read_text(encoding="utf-8") for m, p in exported.paths.items()}
+    assert texts == {"grasp_planner": _header("grasp_planner", "my lab.ipynb") + "\n\nimport math\n\n\n"
+                     "def r():\n    return math.pi\n",
+                     "gripper_controller": _header("gripper_controller", "my lab.ipynb") +
+                     "\nfrom grasp_planner import r\n\n\ndef c():\n    return r() + k\n",
+                     "grasp_evaluation": _header("grasp_evaluation", "my lab.ipynb") + "\n\nE = 1\n"}

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import ast
 import copy
 import inspect
+import json
 import re
 import subprocess
 import sys
+from pathlib import Path
 from unittest.mock import MagicMock
 
 import nbformat
@@ -95,6 +98,12 @@ SIGNALS = {
     "style_finding": ("pick_solution", _replace("    if not controller.move_to_pose(grasp, n_steps=300):",
                                                 "    if controller.move_to_pose(grasp, n_steps=300) == False:"),
                       "clean", 0.5, "(E712)"),
+    "unused_redefinition": ("side_solution", lambda s: s + '\n\ndef twice():\n    """Once."""\n    return 1\n\n\n'
+                            'def twice():\n    """Twice."""\n    return 2\n', "clean", 1.0,
+                            "side_solution line 41: Redefinition of unused `twice` from side_solution line 36: "
+                            "`twice` redefined here (F811)"),
+    "line_of_121_characters": ("side_solution", lambda s: s + "\n\nSHORT = '" + "x" * 110 + "'\nLONG = '" + "x" * 112
+                               + "'\n", "clean", 0.5, "side_solution line 37: Line too long (121 > 120) (E501)"),
 }
 
 
@@ -152,9 +161,13 @@ def test_each_signal_costs_its_points_and_is_explained(name):
 
 @pytest.mark.parametrize(("lines", "cost"), [(50, 0), (51, 1), (75, 1), (76, 2), (100, 2), (101, 3), (200, 3)])
 def test_longest_function_costs_one_point_per_25_lines_past_50(lines, cost):
-    """Is a function of up to 50 code lines free, and does each further 25 lines cost one more point?"""
+    """Is a function of up to 50 code lines free (no deduction listed), and does each further 25 lines cost one more
+    point, up to the part's 3?"""
     suggestion = quality.suggest(_with("pick_solution", lambda s: s + _long_function(lines)), TEMPLATE)
     assert suggestion.parts["modular"] == 3 - cost, suggestion.comment
+    reason = (f"the longest function, `long_sum` (pick_solution line 36), has {lines} code lines (up to 50 are free, "
+              "1 point off beyond that and 1 more per 25 lines)")
+    assert suggestion.deductions == ((quality.Deduction("modular", cost, reason),) if cost else ())
 
 
 def test_a_part_never_goes_below_zero():
@@ -229,6 +242,8 @@ STUB_VARIANTS = {
     "bare_raise": "raise",
     "raise_with_message": 'raise NotImplementedError("not yet")',
     "raise_the_class": "raise NotImplementedError",
+    "raise_not_implemented": "raise NotImplemented",
+    "raise_by_attribute": "raise builtins.NotImplementedError()",
     "docstring_alone": "",  # the docstring and the release's '# YOUR CODE HERE' comment stay, nothing else
     "mixed": '"""TODO: write it."""\npass  # for now\n...\nreturn None\nraise NotImplementedError()',
 }
@@ -249,8 +264,8 @@ def _release_with(body: str) -> nbformat.NotebookNode:
 @pytest.mark.parametrize("earned", [None, FULL], ids=["no_grades", "full_points"])
 def test_every_stub_variant_scores_zero(body, earned):
     """Does the release with every stub body replaced by one stub variant (pass, ..., return None, return, a bare
-    raise, raise NotImplementedError(...), a docstring alone, or a mix of them) score 0, with every function counted
-    as unanswered, whatever points its criteria earned?"""
+    raise, raise NotImplementedError(...) or NotImplemented, by its name or as an attribute, a docstring alone, or a
+    mix of them) score 0, with every function counted as unanswered, whatever points its criteria earned?"""
     nb = _release_with(body)
     text = "\n".join(c.source for c in nb.cells)
     assert all(f"    {line}\n" in text for line in body.split("\n") if line), "the variant was put in"
@@ -260,7 +275,7 @@ def test_every_stub_variant_scores_zero(body, earned):
     assert all(f"`{name}`" in suggestion.comment for name in quality.measure(None, TEMPLATE).asked)
 
 
-@pytest.mark.parametrize("body", ["return 0", 'raise ValueError("no box here")', "x = 1\nreturn x"])
+@pytest.mark.parametrize("body", ["return 0", 'raise ValueError("no box here")', "raise errors[0]", "x = 1\nreturn x"])
 def test_a_body_that_does_something_is_no_stub(body):
     """Is a body that is none of the stub variants (it returns a value, raises another error, or computes) counted as
     written, so that only the points its criterion earned can still count it out?"""
@@ -342,6 +357,380 @@ def test_the_batch_grader_suggests_with_the_points_of_its_own_grading(tmp_path, 
     (suggestion,) = offered
     assert suggestion.answered == ASKED - 1 and "`execute_pick` (pick)" in suggestion.comment, suggestion.comment
     assert stored["quality"]["points"] == _nearest_half(10 * (ASKED - 1) / ASKED)
+
+
+# -- word for word: what is measured, and what the comment says -------------------------------
+
+PREAMBLE = ("Suggested Code Quality: {} / 10 (measured by the autograder on your answer cells; your instructor "
+            "reviews it and may change it).\n\n")
+NOTHING_TO_DEDUCT = ("- Documented 3/3: nothing to deduct.\n- Modular 3/3: nothing to deduct.\n"
+                     "- Clean 4/4: nothing to deduct.")
+SOLUTION_IDS = ("pose_solution", "control_solution", "pick_solution", "metrics_solution", "side_solution",
+                "slip_solution")
+ASKED_NAMES = ("generate_top_grasp", "GripperController.get_width", "GripperController.step_fingers",
+               "GripperController.set_gripper_width", "GripperController.open_gripper",
+               "GripperController.close_gripper", "GripperController.pose_error", "GripperController.move_to_pose",
+               "execute_pick", "evaluate_grasp_quality", "generate_side_grasp", "required_grip_force")
+INSTALL = " (install it with: python -m pip install ruff)"
+
+
+def _cell(nb: nbformat.NotebookNode, grade_id: str) -> nbformat.NotebookNode:
+    """The cell of ``nb`` whose nbgrader grade id is ``grade_id``."""
+    return next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == grade_id)
+
+
+def _answering(**sources: str) -> nbformat.NotebookNode:
+    """The reference submission with each answer cell named by its grade id holding the source given instead."""
+    nb = copy.deepcopy(REFERENCE)
+    for grade_id, source in sources.items():
+        _cell(nb, grade_id).source = source
+    return nb
+
+
+def _padded(source: str, total: int) -> str:
+    """``source`` followed by comment lines ('#'), ``total`` characters in all."""
+    rest = total - len(source) - 1
+    padded = source + "\n" + "#\n" * (rest // 2) + "#" * (rest % 2)
+    assert len(padded) == total
+    return padded
+
+
+def _fn(name: str, cell: str = "side_solution", line: int = 1, code_lines: int = 2, documented: bool = True,
+        stub: bool = False, is_class: bool = False) -> quality.Function:
+    """A function, method or class as measure() would find it (it needs a docstring unless it is a stub)."""
+    return quality.Function(name, cell, line, code_lines, documented, not stub, stub, is_class)
+
+
+def _signals(functions=(), findings=(), duplicates=(), unparsed=(), asked=(), **rest) -> quality.Signals:
+    """Signals written by hand, for score() alone."""
+    return quality.Signals(tuple(functions), tuple(findings), tuple(duplicates), tuple(unparsed), tuple(asked), **rest)
+
+
+def _duplicates(*sources: str, size: int | None = None) -> tuple[quality.Duplicate, ...]:
+    """The repeated blocks of answer cells cell_1, cell_2, ... holding ``sources`` (the default block size unless
+    ``size`` is given)."""
+    parsed = [(a, ast.parse(a.source)) for a in (quality.Answer(f"cell_{k}", s) for k, s in enumerate(sources, 1))]
+    return quality.duplicates(parsed) if size is None else quality.duplicates(parsed, size)
+
+
+def _fake_ruff(monkeypatch, returncode: int = 1, stdout: str = "[]", stderr: str = "") -> list:
+    """Make subprocess.run answer as ruff would with these; each call is recorded as (command, keywords, the text of
+    the file it checks)."""
+    calls = []
+
+    def run(command, **kwargs):
+        calls.append((command, kwargs, Path(command[-1]).read_text(encoding="utf-8")))
+        return subprocess.CompletedProcess(command, returncode, stdout, stderr)
+
+    monkeypatch.setattr(subprocess, "run", run)
+    return calls
+
+
+def test_the_comment_on_the_reference_word_for_word():
+    """Is the reference's comment exactly the score line, a blank line, 'nothing to deduct' for each part and the
+    count of answered functions, with no word about ruff?"""
+    comment = quality.suggest(REFERENCE, TEMPLATE).comment
+    assert comment == PREAMBLE.format(10) + NOTHING_TO_DEDUCT + "\n- Answered 12 of 12 functions."
+
+
+def test_the_comment_on_nothing_handed_in_word_for_word():
+    """With nothing handed in, does the comment name every function the release asks for, in the release's order,
+    and say that the parts' 10 points are scaled by 0/12; does the release ask for them in the cells it does?"""
+    signals = quality.measure(None, TEMPLATE)
+    assert signals.asked == ASKED_NAMES and signals.functions == signals.findings == signals.unparsed == ()
+    assert signals.asked_in == {"generate_top_grasp": "pose_solution",
+                                **dict.fromkeys(ASKED_NAMES[1:8], "control_solution"),
+                                "execute_pick": "pick_solution", "evaluate_grasp_quality": "metrics_solution",
+                                "generate_side_grasp": "side_solution", "required_grip_force": "slip_solution"}
+    named = ", ".join(f"`{name}`" for name in ASKED_NAMES)
+    assert quality.score(signals).comment == PREAMBLE.format(0) + NOTHING_TO_DEDUCT + (
+        f"\n- Answered 0 of 12 functions; still stubs or missing: {named}. The parts' 10 points are scaled by 0/12.")
+
+
+def test_missing_and_unearned_functions_are_named_word_for_word():
+    """With execute_pick gone and the control criterion at 0 points, does the comment name the missing function, then
+    each control method with its criterion, in the release's order, and scale the 10 points by 4/12 (3.5)?"""
+    suggestion = quality.suggest(_answering(pick_solution=""), TEMPLATE, earned=dict(FULL, control=0.0))
+    methods = ", ".join(f"`{name}` (control)" for name in ASKED_NAMES[1:8])
+    assert suggestion.comment == PREAMBLE.format(3.5) + NOTHING_TO_DEDUCT + (
+        "\n- Answered 4 of 12 functions; still stubs or missing: `execute_pick`; written, but their criterion earned "
+        f"no autograded point: {methods}. The parts' 10 points are scaled by 4/12.")
+    assert (suggestion.points, suggestion.answered, suggestion.asked) == (3.5, 4, 12)
+
+
+def test_a_comment_names_six_deductions_per_part_and_counts_the_others():
+    """Does each part's line give its first six deductions word for word ('1 point', '0.5 points', '2 points' off),
+    a seventh and later only as 'and N more like these'; and is the longest function the real function (no class,
+    no stub) with the most code lines, its cost capped at the part's 3 points?"""
+    functions = [_fn("short", "pose_solution", code_lines=3),
+                 _fn("Gripper", "control_solution", code_lines=300, is_class=True),
+                 _fn("stubbed", "control_solution", line=40, code_lines=90, stub=True),
+                 _fn("long_sum", "pick_solution", line=36, code_lines=200),
+                 *(_fn(f"helper_{k}", line=10 * k + 1, documented=False) for k in range(7))]
+    duplicates = [quality.Duplicate("metrics_solution", 30 + 10 * k, 6, "metrics_solution", 10) for k in range(5)]
+    findings = [quality.Finding("pick_solution", 3, "F401", "`os` imported but unused"),
+                quality.Finding("pick_solution", 4, "E712", "Avoid equality comparisons to `False`")]
+    unparsed = [("slip_solution", "is not valid Python (line 2: invalid syntax)")]
+    suggestion = quality.score(_signals(functions, findings, duplicates, unparsed))
+    undocumented = [f"    - 1 point off: function `helper_{k}` (side_solution line {10 * k + 1}) has no docstring"
+                    for k in range(6)]
+    repeats = [f"    - 1 point off: 6 code lines at metrics_solution line {30 + 10 * k} repeat metrics_solution "
+               "line 10; make them one function" for k in range(5)]
+    assert suggestion.comment == PREAMBLE.format(0.5) + "\n".join([
+        "- Documented 0/3:", *undocumented, "    - and 1 more like these",
+        "- Modular 0/3:", "    - 3 points off: the longest function, `long_sum` (pick_solution line 36), has 200 code "
+        "lines (up to 50 are free, 1 point off beyond that and 1 more per 25 lines)", *repeats,
+        "- Clean 0.5/4:", "    - 2 points off: slip_solution is not valid Python (line 2: invalid syntax)",
+        "    - 1 point off: pick_solution line 3: `os` imported but unused (F401)",
+        "    - 0.5 points off: pick_solution line 4: Avoid equality comparisons to `False` (E712)"])
+    assert suggestion.points == 0.5 and suggestion.parts == {"documented": 0, "modular": 0, "clean": 0.5}
+
+
+def test_without_asked_functions_the_parts_are_the_score():
+    """When the release asks for no function, are the parts' points the score, unscaled, with no 'Answered' line?"""
+    suggestion = quality.score(_signals(), earned={"pose": 0.0})
+    assert (suggestion.points, suggestion.answered, suggestion.asked) == (10, 0, 0)
+    assert suggestion.comment == PREAMBLE.format(10) + NOTHING_TO_DEDUCT
+
+
+@pytest.mark.parametrize(("points", "answered"), [(25.0, 1), (1.0, 1), (0.99, 0), (0.0, 0)])
+def test_a_criterion_must_earn_one_point_for_its_functions_to_count(points, answered):
+    """Does a written function count as answered when its criterion earned at least EARNED_MIN (1) autograded point,
+    exactly 1 included, and not when it earned 0.99 or nothing?"""
+    signals = _signals([_fn("execute_pick", "pick_solution")], asked=["execute_pick"],
+                       asked_in={"execute_pick": "pick_solution"})
+    assert quality.score(signals, {"pose": 20.0, "pick": points}).answered == answered
+
+
+def test_an_asked_function_placed_in_no_cell_carries_no_points():
+    """Is a written function that the signals place in no answer cell (no asked_in entry) counted as answered whatever
+    the criteria earned, like a function whose cell carries no points?"""
+    signals = _signals([_fn("helper")], asked=["helper"])
+    assert signals.unearned({"pose": 0.0}) == () and quality.score(signals, {"pose": 0.0}).answered == 1
+
+
+def test_a_cell_belongs_to_the_first_criterion_its_grade_id_starts_with():
+    """Is an answer cell's criterion the first criterion whose name and '_' begin the cell's grade id, and None when
+    no criterion's does?"""
+    earned = {"pick": 0.0, "pick_extra": 5.0, "pose": 1.0}
+    assert quality.criterion_of("pick_extra_solution", earned) == "pick"
+    assert quality.criterion_of("pose_solution", earned) == "pose"
+    assert quality.criterion_of("picking_solution", earned) is None
+    assert quality.criterion_of("side_solution", earned) is None
+
+
+@pytest.mark.parametrize(("value", "rounded"), [(0.0, 0.0), (0.24, 0.0), (0.25, 0.5), (0.74, 0.5), (0.75, 1.0),
+                                                (3.3333, 3.5), (9.76, 10.0), (10.0, 10.0)])
+def test_the_score_is_rounded_to_the_nearest_half_point(value, rounded):
+    """Is the score rounded to the nearest half point, a quarter exactly rounding up (0.25 -> 0.5, 0.75 -> 1) and
+    anything below it down (0.24 -> 0, 0.74 -> 0.5)?"""
+    assert quality.round_half(value) == rounded
+
+
+def test_the_answer_cells_are_the_releases_solution_cells():
+    """Are the answer cells the release's nbgrader solution cells in its order (no test or read-only cell), empty when
+    nothing is handed in, and is a cell without metadata, or with nbgrader metadata that is no mapping, passed by?"""
+    template = copy.deepcopy(TEMPLATE)
+    del template.cells[0]["metadata"]
+    template.cells[1].metadata["nbgrader"] = "not a mapping"
+    assert quality.answer_cells(None, template) == tuple(quality.Answer(gid, "") for gid in SOLUTION_IDS)
+
+
+def test_magic_and_shell_lines_are_blanked_where_they_stand():
+    """Are IPython magics and shell lines ('%', '!', indented too) blanked where they stand, so that the cell parses
+    and a finding below them keeps its line number?"""
+    pick = _cell(REFERENCE, "pick_solution").source
+    nb = _answering(pick_solution="%matplotlib inline\n  !pip install mujoco\nimport os\n" + pick)
+    assert quality.answer_cells(nb, TEMPLATE)[2] == quality.Answer("pick_solution", "\n\nimport os\n" + pick)
+    assert quality.suggest(nb, TEMPLATE).deductions == (
+        quality.Deduction("clean", 1.0, "pick_solution line 3: `os` imported but unused (F401)"),)
+
+
+DOCSTRINGS = '''import builtins
+
+
+class Gripper:
+    """A gripper with a width."""
+
+    def __init__(self, width):
+        self.width = width
+
+    def __helper(self):
+        return self.width
+
+    def close(self):
+        return self.__helper()
+
+    def stubbed(self):
+        pass
+
+    def later(self):
+        raise builtins.NotImplementedError("not yet")
+
+
+class Empty:
+    pass
+
+
+def outer(x):
+    """Twice x, by a helper."""
+
+    def inner(y):
+        return 2 * y
+
+    return inner(x)
+
+
+def labelled():
+    label = "not a docstring"
+    return label
+
+
+def fail(errors):
+    """Raise the first of errors."""
+    raise errors[0]
+'''
+
+
+def test_which_functions_methods_and_classes_need_a_docstring():
+    """Does every function, method and class need a docstring except dunder methods (not '__helper'), functions nested
+    in a function, and stubs (raise builtins.NotImplementedError too), a class never being a stub; and is a first
+    statement that assigns a string no docstring?"""
+    signals = quality.measure(_answering(side_solution=DOCSTRINGS), TEMPLATE)
+    assert [(f.name, f.line, f.stub, f.needs_docstring) for f in signals.functions if f.cell == "side_solution"] == [
+        ("Gripper", 4, False, True), ("Gripper.__init__", 7, False, False), ("Gripper.__helper", 10, False, True),
+        ("Gripper.close", 13, False, True), ("Gripper.stubbed", 16, True, False), ("Gripper.later", 19, True, False),
+        ("Empty", 23, False, True), ("outer", 27, False, True), ("outer.inner", 30, False, False),
+        ("labelled", 36, False, True), ("fail", 41, False, True)]
+    undocumented = ("function `Gripper.__helper` (side_solution line 10)",
+                    "function `Gripper.close` (side_solution line 13)", "class `Empty` (side_solution line 23)",
+                    "function `labelled` (side_solution line 36)")
+    assert quality.deductions(signals) == tuple(quality.Deduction("documented", 1.0, f"{where} has no docstring")
+                                                for where in undocumented)
+
+
+def test_only_code_lines_of_a_body_count():
+    """Does a function's size count only the code lines of its body: not its def line, blank lines, comment lines or
+    a docstring of several lines, but the line right after the docstring and its last line?"""
+    source = ('def counted(x):\n    """Three lines of docstring,\n    which do not count.\n    """\n'
+              "    y = x + 1  # a trailing comment\n    # a comment line does not count\n\n    return y\n\n\n"
+              "def bare(x):\n    y = x * 2\n    return y\n")
+    signals = quality.measure(_answering(slip_solution=source), TEMPLATE)
+    assert [f for f in signals.functions if f.cell == "slip_solution"] == [
+        quality.Function("counted", "slip_solution", 1, 2, True, True, False),
+        quality.Function("bare", "slip_solution", 11, 2, False, True, False)]
+
+
+BLOCK = "a = [\n    1,\n    2,\n]\nb = a[0]\nc = a[1]\nd = b + c\n"  # 6 code lines: a bracket alone does not count
+COMMENTED = "a = [  # the pair\n    1,\n    2,\n]\nb = a[0]  # first\nc = a[1]\nd = b + c  # their sum\n"
+
+
+def test_a_repeated_block_of_six_code_lines_is_found_where_it_is():
+    """Is a block of 6 or more code lines that repeats an earlier one found, with its cell, line and length and
+    those of the copy it repeats, whatever its comments, bracket-only lines or distance (next to it, or another cell);
+    and is neither a shorter block, nor lines that repeat only by overlapping, nor distinct lines, one?"""
+    assert _duplicates(COMMENTED + "\n" + BLOCK) == (quality.Duplicate("cell_1", 9, 6, "cell_1", 1),)
+    assert _duplicates(BLOCK, "\n\n" + BLOCK) == (quality.Duplicate("cell_2", 3, 6, "cell_1", 1),)
+    assert _duplicates(BLOCK + BLOCK + "e = d\n" + BLOCK) == (quality.Duplicate("cell_1", 8, 6, "cell_1", 1),
+                                                              quality.Duplicate("cell_1", 16, 6, "cell_1", 1))
+    assert _duplicates("total += 1\n" * 13) == (quality.Duplicate("cell_1", 7, 7, "cell_1", 1),)
+    assert _duplicates("total = 0\n" + "total += 1\n" * 7) == ()
+    assert _duplicates("".join(f"x{k} = {k}\n" for k in range(13))) == ()
+    assert _duplicates("b = a[0]\nc = a[1]\nd = b + c\ne = d\nf = e\n" * 2) == ()
+
+
+def test_a_repeated_block_that_ends_the_answers_is_found():
+    """With blocks of 2 lines, is a repeat that takes the last two code lines of the answers found, 2 lines long?"""
+    assert _duplicates("p = 1\nq = 2\np = 1\nq = 2\n", size=2) == (quality.Duplicate("cell_1", 3, 2, "cell_1", 1),)
+
+
+def test_cells_that_cannot_be_measured_are_each_listed_and_the_rest_measured():
+    """Is each answer cell that cannot be measured listed with why, the oversized ones first, then those that do not
+    parse in the release's order (a syntax error, an expression nested deeper than Python's parser goes), and are
+    the cells after them still measured?"""
+    signals = quality.measure(_answering(pose_solution="def broken(:\n", metrics_solution="x = " + "~" * 7000 + "1\n",
+                                         side_solution=_padded("", 200_001)), TEMPLATE)
+    assert signals.unparsed == (("side_solution", "is longer than 200000 characters, so it was not measured"),
+                                ("pose_solution", "is not valid Python (line 1: invalid syntax)"),
+                                ("metrics_solution", "is not valid Python (MemoryError)"))
+    assert [f.name for f in signals.functions if f.cell in ("pick_solution", "slip_solution")] == [
+        "execute_pick", "required_grip_force"]
+
+
+@pytest.mark.parametrize(("length", "measured"), [(200_000, True), (200_001, False)])
+def test_a_cell_of_200000_characters_is_measured_and_a_longer_one_not(length, measured):
+    """Is an answer cell of exactly MAX_CELL_CHARS (200000) characters still measured (ruff finds its unused import),
+    and one of 200001 characters neither measured nor shown to ruff?"""
+    side = _cell(REFERENCE, "side_solution").source + "\nimport os"
+    signals = quality.measure(_answering(side_solution=_padded(side, length)), TEMPLATE)
+    too_long = [("side_solution", "is longer than 200000 characters, so it was not measured")]
+    assert list(signals.unparsed) == ([] if measured else too_long)
+    assert [(f.cell, f.code) for f in signals.findings] == ([("side_solution", "F401")] if measured else [])
+    assert ("generate_side_grasp" in signals.written) is measured
+
+
+def test_ruff_checks_one_file_of_all_cells_with_the_rubrics_rules(monkeypatch):
+    """Is ruff run once, kept from any configuration, with the rubric's rules, line length 120, Python 3.10 and noqa
+    comments ignored, on one file that holds each answer cell followed by a blank line, its output captured as text
+    and given 60 s; and not run at all on blank cells?"""
+    calls = _fake_ruff(monkeypatch)
+    answers = (quality.Answer("pose_solution", "x = 1"), quality.Answer("pick_solution", "import os\ny = 2\n"))
+    assert quality.ruff_findings(answers) == ()
+    ((command, kwargs, text),) = calls
+    assert command[:-1] == [sys.executable, "-m", "ruff", "check", "--isolated", "--no-cache", "--ignore-noqa",
+                            "--output-format", "json", "--select", "E,W,F,B,N,ERA", "--ignore", "F821,E402",
+                            "--line-length", "120", "--target-version", "py310"]
+    assert text == "x = 1\n\nimport os\ny = 2\n\n\n"
+    assert {k: kwargs[k] for k in ("capture_output", "text", "timeout")} == {"capture_output": True, "text": True,
+                                                                           "timeout": 60.0}
+    assert quality.ruff_findings((quality.Answer("pose_solution", " \n"), quality.Answer("pick_solution", ""))) == ()
+    assert len(calls) == 1
+
+
+def test_ruff_findings_are_put_at_their_cells_lines(monkeypatch):
+    """Is each ruff finding put at its answer cell's own line (the blank line after a cell, and a row past the end,
+    belonging to the cell before), a line it names in its message too, with syntax errors (code 'invalid-syntax', or
+    none) left to the 'not valid Python' deduction and a missing message read as empty; and is no output no finding?"""
+    items = [{"code": "invalid-syntax", "location": {"row": 1}, "message": "Expected an expression"},
+             {"code": None, "location": {"row": 2}, "message": "SyntaxError: invalid syntax"},
+             {"code": "E712", "location": {"row": 3}, "message": "Avoid equality comparisons to `False`"},
+             {"code": "W391", "location": {"row": 4}, "message": "Too many newlines at end of cell"},
+             {"code": "F811", "location": {"row": 5}, "message": "Redefinition of unused `c` from line 3"},
+             {"code": "E501", "location": {"row": 99}}]
+    _fake_ruff(monkeypatch, stdout=json.dumps(items))
+    answers = (quality.Answer("pose_solution", "a\nb\nc = a == False"), quality.Answer("pick_solution", "def c(): ..."))
+    assert quality.ruff_findings(answers) == (
+        quality.Finding("pose_solution", 3, "E712", "Avoid equality comparisons to `False`"),
+        quality.Finding("pose_solution", 4, "W391", "Too many newlines at end of cell"),
+        quality.Finding("pick_solution", 1, "F811", "Redefinition of unused `c` from pose_solution line 3"),
+        quality.Finding("pick_solution", 2, "E501", ""))
+    _fake_ruff(monkeypatch, returncode=0, stdout="")
+    assert quality.ruff_findings(answers) == ()
+
+
+def test_ruff_that_fails_is_reported_with_the_end_of_what_it_said(monkeypatch):
+    """When ruff exits with neither 0 nor 1, is RuffFailed raised with its exit code, the last 2000 characters it wrote
+    to stderr and how to install it; and does the comment then say so, counting no ruff findings?"""
+    _fake_ruff(monkeypatch, returncode=2, stderr="  " + "e" * 2500 + "boom  \n")
+    with pytest.raises(quality.RuffFailed) as failed:
+        quality.ruff_findings((quality.Answer("pose_solution", "x = 1"),))
+    assert str(failed.value) == "ruff exited 2: " + "e" * 1996 + "boom" + INSTALL
+    _fake_ruff(monkeypatch, returncode=2, stderr="error: unexpected argument\n")
+    signals = quality.measure(REFERENCE, TEMPLATE)
+    assert signals.findings == () and signals.ruff_error == "ruff exited 2: error: unexpected argument" + INSTALL
+    assert quality.score(signals).comment == PREAMBLE.format(10) + NOTHING_TO_DEDUCT + (
+        f"\n- ruff could not check these cells (ruff exited 2: error: unexpected argument{INSTALL}), so Clean counts "
+        "no ruff findings.\n- Answered 12 of 12 functions.")
+
+
+def test_ruff_that_hangs_is_given_up_after_60_seconds(monkeypatch):
+    """When ruff runs past its time limit, does measure go on without its findings and say that it took over 60 s?"""
+    def run(command, **kwargs):
+        raise subprocess.TimeoutExpired(command, kwargs["timeout"])
+
+    monkeypatch.setattr(subprocess, "run", run)
+    signals = quality.measure(REFERENCE, TEMPLATE)
+    assert signals.findings == () and signals.ruff_error == "ruff took longer than 60 s"
 
 
 # -- the gradebook ---------------------------------------------------------------------------

@@ -360,6 +360,15 @@ def _joined(answers: tuple[Answer, ...]) -> tuple[str, list[tuple[str, int]]]:
     return "\n".join(lines) + "\n", origin
 
 
+_FILE_LINE = re.compile(r"\bfrom line (\d+)\b")  # ruff naming another line of the one file (F811, F402)
+
+
+def _cell_line(origin: list[tuple[str, int]], row: int) -> str:
+    """``from <grade_id> line <n>``: where line ``row`` (1-based) of the one file of all cells comes from."""
+    cell, line = origin[min(row, len(origin)) - 1]
+    return f"from {cell} line {line}"
+
+
 def ruff_findings(answers: tuple[Answer, ...]) -> tuple[Finding, ...]:
     """ruff's findings on the answer cells, with the project's own configuration kept out.
 
@@ -389,7 +398,8 @@ def ruff_findings(answers: tuple[Answer, ...]) -> tuple[Finding, ...]:
             continue  # reported once per cell as "does not parse"
         row = int(item["location"]["row"])
         cell, line = origin[min(row, len(origin)) - 1]
-        findings.append(Finding(cell, line, code, str(item.get("message", ""))))
+        message = _FILE_LINE.sub(lambda m: _cell_line(origin, int(m.group(1))), str(item.get("message", "")))
+        findings.append(Finding(cell, line, code, message))
     return tuple(findings)
 
 

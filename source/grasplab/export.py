@@ -211,7 +211,10 @@ def module_sources(groups: dict[str, list[Cell]], imports: dict[str, str], noteb
                 problems.append(f"{cell.label} ({module}): {exc.msg} at line {exc.lineno}: {code!r}; IPython syntax "
                                 "such as %magic or !command cannot be exported, move it to another cell")
         if not problems:
-            names[module] = defined_and_used(body)
+            try:
+                names[module] = defined_and_used(body)
+            except SyntaxError as exc:  # every cell compiles alone, not all of them together (say, a `global`)
+                problems.append(_not_one_module(module, body, exc))
     if problems:
         raise ExportError("cannot export:\n  " + "\n  ".join(problems))
     owners = {name: m for m, (defined, _) in names.items() for name in defined}
@@ -229,7 +232,19 @@ def module_sources(groups: dict[str, list[Cell]], imports: dict[str, str], noteb
         header = HEADER.format(module=module, notebook=notebook_name)
         imports_text = import_block(needed)
         sources[module] = header + (f"\n{imports_text}\n" if imports_text else "") + "\n\n" + bodies[module]
+        try:  # a `from __future__` import is only allowed at the top of the module, above the import lines
+            compile(sources[module], f"{module}.py", "exec")
+        except SyntaxError as exc:
+            problems.append(_not_one_module(module, sources[module], exc))
+    if problems:
+        raise ExportError("cannot export:\n  " + "\n  ".join(problems))
     return sources, warnings
+
+
+def _not_one_module(module: str, text: str, exc: SyntaxError) -> str:
+    """The problem of a module whose cells compile one by one but not as the module ``text``."""
+    line = text.splitlines()[exc.lineno - 1].strip()  # exc.text is None for these errors
+    return f"{module}: its cells compile one by one but not as one module: {exc.msg}: {line!r}"
 
 
 def export(notebook: Path, out: Path) -> Exported:
