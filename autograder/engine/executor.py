@@ -81,9 +81,10 @@ def sandbox_problem() -> str:
     return ""
 
 
-def _sandbox_check_class() -> type:
-    """The class of :data:`SandboxCheck`, a Dask ``WorkerPlugin``, made on first use: importing Dask costs about a
-    second in every process, and local grading (the parent and each pool worker) never needs it."""
+@cache
+def sandbox_check_class() -> type:
+    """``SandboxCheck``, a Dask ``WorkerPlugin``, made once on first use: importing Dask costs about a second in
+    every process, and local grading (the parent and each pool worker) never needs it."""
     from distributed.diagnostics.plugin import WorkerPlugin
 
     class SandboxCheck(WorkerPlugin):
@@ -98,17 +99,10 @@ def _sandbox_check_class() -> type:
     return SandboxCheck
 
 
-def sandbox_check_plugin_class() -> type:
-    """``SandboxCheck``, made once; Dask pickles its instances by reference to this module's attribute."""
-    if "SandboxCheck" not in globals():
-        globals()["SandboxCheck"] = _sandbox_check_class()
-    return globals()["SandboxCheck"]
-
-
 def __getattr__(name: str):
-    # A Dask worker unpickling the plugin looks ``SandboxCheck`` up by name before anything made it.
+    # A Dask worker unpickling the plugin looks ``SandboxCheck`` up by name: the one class made above.
     if name == "SandboxCheck":
-        return sandbox_check_plugin_class()
+        return sandbox_check_class()
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
@@ -160,7 +154,7 @@ def dask(scheduler: str | None = None, *, cluster: str | None = None, workers: i
         raise ClusterUnavailable(f"no Dask scheduler answers at {scheduler}: start one with 'dask scheduler', "
                                  f"or grade without --scheduler ({exc})") from exc
     try:
-        client.register_plugin(sandbox_check_plugin_class()())
+        client.register_plugin(sandbox_check_class()())
         if require_sandbox:
             from autograder.engine.sandbox import SandboxUnavailable
 

@@ -363,9 +363,14 @@ def _joined(answers: tuple[Answer, ...]) -> tuple[str, list[tuple[str, int]]]:
 _FILE_LINE = re.compile(r"\bfrom line (\d+)\b")  # ruff naming another line of the one file (F811, F402)
 
 
+def _place(origin: list[tuple[str, int]], row: int) -> tuple[str, int]:
+    """(grade id, line in that cell) of line ``row`` (1-based) of the one file of all cells."""
+    return origin[min(row, len(origin)) - 1]
+
+
 def _cell_line(origin: list[tuple[str, int]], row: int) -> str:
-    """``from <grade_id> line <n>``: where line ``row`` (1-based) of the one file of all cells comes from."""
-    cell, line = origin[min(row, len(origin)) - 1]
+    """``from <grade_id> line <n>``: a line of the one file of all cells, named by its cell."""
+    cell, line = _place(origin, row)
     return f"from {cell} line {line}"
 
 
@@ -396,8 +401,7 @@ def ruff_findings(answers: tuple[Answer, ...]) -> tuple[Finding, ...]:
         code = item.get("code") or "invalid-syntax"
         if code == "invalid-syntax":
             continue  # reported once per cell as "does not parse"
-        row = int(item["location"]["row"])
-        cell, line = origin[min(row, len(origin)) - 1]
+        cell, line = _place(origin, int(item["location"]["row"]))
         message = _FILE_LINE.sub(lambda m: _cell_line(origin, int(m.group(1))), str(item.get("message", "")))
         findings.append(Finding(cell, line, code, message))
     return tuple(findings)

@@ -140,7 +140,7 @@ def group_cells(cells: list[Cell]) -> dict[str, list[Cell]]:
         if not members and not untagged:
             problems.append(f"no cell is tagged {TAG_PREFIX}{module}; tag the solution cells that belong to it")
     if problems:
-        raise ExportError("cannot export:\n  " + "\n  ".join(problems))
+        raise _refusal(problems)
     return groups
 
 
@@ -216,7 +216,7 @@ def module_sources(groups: dict[str, list[Cell]], imports: dict[str, str], noteb
             except SyntaxError as exc:  # every cell compiles alone, not all of them together (say, a `global`)
                 problems.append(_not_one_module(module, body, exc))
     if problems:
-        raise ExportError("cannot export:\n  " + "\n  ".join(problems))
+        raise _refusal(problems)
     owners = {name: m for m, (defined, _) in names.items() for name in defined}
     sources, warnings = {}, []
     for module, (defined, used) in names.items():
@@ -237,8 +237,13 @@ def module_sources(groups: dict[str, list[Cell]], imports: dict[str, str], noteb
         except SyntaxError as exc:
             problems.append(_not_one_module(module, sources[module], exc))
     if problems:
-        raise ExportError("cannot export:\n  " + "\n  ".join(problems))
+        raise _refusal(problems)
     return sources, warnings
+
+
+def _refusal(problems: list[str]) -> ExportError:
+    """The one error that lists every problem found, one per line."""
+    return ExportError("cannot export:\n  " + "\n  ".join(problems))
 
 
 def _not_one_module(module: str, text: str, exc: SyntaxError) -> str:
