@@ -708,6 +708,20 @@ def test_ruff_findings_are_put_at_their_cells_lines(monkeypatch):
     assert quality.ruff_findings(answers) == ()
 
 
+def test_a_non_ascii_answer_is_checked_where_the_locale_is_not_utf8(monkeypatch):
+    """On a machine whose locale encoding cannot write every character (ASCII here; cp1252 on many Windows
+    machines), is an answer with a non-ASCII comment still handed to ruff as UTF-8 and its finding placed, rather
+    than failing to be written?"""
+    import io
+
+    def locale_is_ascii(encoding, stacklevel=2):
+        return "ascii" if encoding is None else encoding
+
+    monkeypatch.setattr(io, "text_encoding", locale_is_ascii)
+    answers = (quality.Answer("pose_solution", "# width \u2264 8.5 cm, \u00e9cart\nimport os\n"),)
+    assert [(f.cell, f.line, f.code) for f in quality.ruff_findings(answers)] == [("pose_solution", 2, "F401")]
+
+
 def test_ruff_that_fails_is_reported_with_the_end_of_what_it_said(monkeypatch):
     """When ruff exits with neither 0 nor 1, is RuffFailed raised with its exit code, the last 2000 characters it wrote
     to stderr and how to install it; and does the comment then say so, counting no ruff findings?"""
