@@ -7,6 +7,7 @@ with the columns student_id, one per autograded criterion, quality, total, statu
 
 from __future__ import annotations
 
+import io
 import json
 
 import pytest
@@ -50,6 +51,14 @@ def _roster(tmp_path, text=ROSTER, name="roster.csv"):
     return path
 
 
+def _locale_is_ascii(monkeypatch):
+    """Make a text file opened without an encoding use ASCII, as on a machine whose locale is not UTF-8."""
+    def locale_is_ascii(encoding, stacklevel=2):
+        return "ascii" if encoding is None else encoding
+
+    monkeypatch.setattr(io, "text_encoding", locale_is_ascii)
+
+
 def _error(call, *args):
     with pytest.raises(lms.ExportError) as caught:
         call(*args)
@@ -78,6 +87,17 @@ def test_a_message_spanning_lines_comes_back_as_written(tmp_path):
                {"ada": "lab07_01"})
     (row,) = lms.read_grades(out).rows
     assert row["message"] == "cell 3 failed:\r\nZeroDivisionError — é" and row["status"] == "error"
+
+
+def test_the_out_folder_is_read_as_utf8_where_the_locale_is_not(tmp_path, monkeypatch):
+    """Where the locale is not UTF-8, are a grades.csv and a results JSON holding non-ASCII letters still read
+    (both are UTF-8 whatever the machine)?"""
+    out = _out(tmp_path, HEADER + "ada,20,25,12.5,20,8,85.5,error,ZeroDivisionError — é\n", {})
+    (out / "results" / "ada.json").write_bytes('{"assignment": "lab07_01", "message": "— é"}'.encode())
+    _locale_is_ascii(monkeypatch)
+    grades = lms.read_grades(out)
+    assert grades.assignment is registry.get("lab07_01")
+    assert [row["message"] for row in grades.rows] == ["ZeroDivisionError — é"]
 
 
 def test_no_grades_csv_says_which_command_to_run(tmp_path):
@@ -153,6 +173,14 @@ def test_read_roster_gives_every_lms_field_stripped_and_blank_when_absent(tmp_pa
     }
 
 
+def test_a_roster_field_spanning_lines_comes_back_as_written(tmp_path):
+    """Does a quoted roster field holding a Windows line break come back unchanged (the roster is read as CSV
+    wants it, newline=''), rather than with the break turned into a bare newline?"""
+    path = _roster(tmp_path, 'student_id,name,section\r\nada,"Ada\r\nLovelace",Mon\r\n')
+    empty = dict.fromkeys(lms.ROSTER_FIELDS, "")
+    assert lms.read_roster(path) == {"ada": {**empty, "name": "Ada\r\nLovelace", "section": "Mon"}}
+
+
 @pytest.mark.parametrize("text, has", [("name,email\nAda,ada@uni.example\n", "['name', 'email']"),
                                        ("", "None")])
 def test_a_roster_without_a_student_id_column_is_refused(tmp_path, text, has):
@@ -200,6 +228,14 @@ def test_matched_keeps_roster_order_and_says_who_has_no_grade(tmp_path):
     assert students[2][1] == {} and told == [UNGRADED_DEE]
     assert lms._matched(grades, None) == ([("ada", grades.rows[0], {}), ("bob", grades.rows[1], {}),
                                            ("cy", grades.rows[2], {})], [])
+
+
+def test_every_ungraded_roster_student_is_named_in_roster_order(tmp_path):
+    """With two roster students ungraded, are both counted and named, comma-separated in roster order?"""
+    grades = lms.read_grades(_out(tmp_path))
+    roster = lms.read_roster(_roster(tmp_path, "student_id\neve\nada\nbob\ndee\ncy\n"))
+    assert lms._matched(grades, roster)[1] == [
+        "2 student(s) of the roster have no grade, and their rows are left blank: eve, dee"]
 
 
 def test_the_canvas_file_with_a_roster(tmp_path):
@@ -330,3 +366,15 @@ def test_export_writes_to_an_explicit_target_with_the_roster(tmp_path):
     path, told = lms.export(out, "moodle", roster, tmp_path / "m.csv")
     assert (path.read_text(encoding="utf-8").splitlines()[0], told) == (f"Username,{TITLES}",
                                                                         [UNGRADED_DEE, NO_EMAIL])
+
+
+def test_export_writes_utf8_where_the_locale_is_not(tmp_path, monkeypatch):
+    """Where the locale is not UTF-8, does export still write a roster's non-ASCII name, as UTF-8?"""
+    out = _out(tmp_path, HEADER + "ada,20,25,12.5,20,8,85.5,ok,\n", {"ada": "lab07_01"})
+    roster = _roster(tmp_path, "student_id,name\nada,Ádá Lovelace\n")
+    _locale_is_ascii(monkeypatch)
+    path, told = lms.export(out, "canvas", roster)
+    assert path == out / "grades-canvas.csv" and told == []
+    assert path.read_bytes().decode("utf-8") == (f"Student,ID,SIS User ID,SIS Login ID,Section,{TITLES}\n"
+                                                 "Points Possible,,,,,20,25,25,20,10,100\n"
+                                                 "Ádá Lovelace,,,ada,,20,25,12.5,20,8,85.5\n")
