@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import importlib
+import io
 import json
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import nbformat
@@ -328,6 +330,17 @@ def test_defined_and_used_names_are_exact():
     assert defined_and_used(source) == ({"os", "n", "x", "f", "C"}, {"y", "z", "x", "deep"})
 
 
+def test_a_warning_python_gives_while_reading_the_names_is_located_in_module():
+    """Is a warning Python gives while defined_and_used reads a module's names (an invalid escape sequence: a
+    DeprecationWarning before Python 3.12, a SyntaxWarning from it) located at its line of ``<module>``?"""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert defined_and_used('x = 1\npattern = "\\d+"\n') == ({"x", "pattern"}, set())
+    category = SyntaxWarning if sys.version_info >= (3, 12) else DeprecationWarning
+    assert [(w.category, str(w.message), w.filename, w.lineno) for w in caught] == [
+        (category, "invalid escape sequence '\\d'", "<module>", 2)]
+
+
 def test_import_lines_are_merged_per_module_and_ordered_grasplab_first():
     """Are the import lines merged into one ``from`` line per module (names sorted, relative ones as written) and
     ordered: grasplab first, then plain imports before ``from`` lines, each group alphabetically?"""
@@ -419,3 +432,23 @@ def test_export_writes_one_file_per_module_named_after_the_notebook(tmp_path):
                      "gripper_controller": _header("gripper_controller", "my lab.ipynb") +
                      "\nfrom grasp_planner import r\n\n\ndef c():\n    return r() + k\n",
                      "grasp_evaluation": _header("grasp_evaluation", "my lab.ipynb") + "\n\nE = 1\n"}
+
+
+def test_a_non_ascii_notebook_is_read_and_written_as_utf8_where_the_locale_is_not(tmp_path, monkeypatch):
+    """Where the locale's encoding is ASCII, is a notebook with non-ASCII code (a comment and a string) still read as
+    UTF-8 and its module written as UTF-8, byte for byte?"""
+    cells = [{"cell_type": "code", "source": source, "metadata": {"tags": [tag]}}
+             for source, tag in (("# width \u2264 8.5 cm\nW = 0.085\n", PLANNER), ("UNIT = '\u00b5m'\n", CONTROLLER),
+                                 ("E = 1\n", EVALUATION))]
+    notebook = tmp_path / "lab.ipynb"
+    notebook.write_bytes(json.dumps({"cells": cells}, ensure_ascii=False).encode("utf-8"))
+
+    def locale_is_ascii(encoding, stacklevel=2):
+        return "ascii" if encoding is None else encoding
+
+    monkeypatch.setattr(io, "text_encoding", locale_is_ascii)
+    exported = export(notebook, tmp_path / "out")
+    assert {m: p.read_bytes() for m, p in exported.paths.items()} == {
+        "grasp_planner": (_header("grasp_planner") + "\n\n# width \u2264 8.5 cm\nW = 0.085\n").encode("utf-8"),
+        "gripper_controller": (_header("gripper_controller") + "\n\nUNIT = '\u00b5m'\n").encode("utf-8"),
+        "grasp_evaluation": (_header("grasp_evaluation") + "\n\nE = 1\n").encode("utf-8")}

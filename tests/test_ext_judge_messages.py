@@ -912,3 +912,127 @@ def test_a_hard_squeeze_of_a_grippy_box_is_told_the_force():
         ("the 0.20 kg box with friction 0.80 never slips at 30 N, yet a finger pushed with 36.5 N (allowed 36 N): "
          "squeeze harder only when it slips")
     assert reactive("reactive_gentle", outcome(grip=36.0), outcome(grip=1.0)) == {"grip_peak_n": [36.0, 1.0]}
+
+
+# -- closure, perception and reactive: limits and hints (mutation survivors) -----------------
+
+
+def test_the_description_gives_half_sizes_to_the_millimetre():
+    """Does the description of an object give its half-sizes rounded to 3 places (0.03012 as 0.03, 0.02049 as
+    0.02), like its position?"""
+    v = variant_from({"variant": {**BOX, "half_size": [0.03012, 0.02049, 0.025]}})
+    assert ext_judges._describe(v) == "the box at [0.5, 0.0, 0.425] m, half-sizes [0.03, 0.02, 0.025] m, yaw 0 deg"
+
+
+def test_spread_counts_at_and_around_the_gap():
+    """Does _spread_count count no values as no groups, neighbours exactly the gap apart as apart (on a line and on a
+    circle), the wrap-around gap as the distance across the circle's seam (5 and 175 on a circle of 180 are 10
+    apart, 0 and 90 are 90 apart both ways), and whole numbers whose difference is beyond int64 as apart?"""
+    assert ext_judges._spread_count([], 0.01) == 0
+    assert ext_judges._spread_count([], 20.0, period=180.0) == 0
+    assert ext_judges._spread_count([0.0, 0.01], 0.01) == 2
+    assert ext_judges._spread_count([0.0, np.nextafter(0.01, 0.0)], 0.01) == 1
+    assert ext_judges._spread_count([0.0, 20.0], 20.0, period=180.0) == 2
+    assert ext_judges._spread_count([0.0, np.nextafter(20.0, 0.0)], 20.0, period=180.0) == 1
+    assert ext_judges._spread_count([5.0, 175.0], 20.0, period=180.0) == 1
+    assert ext_judges._spread_count([0.0, 90.0], 20.0, period=180.0) == 2
+    assert ext_judges._spread_count([-2**62, 2**62], 1.0) == 2
+
+
+def test_side_grasps_alone_have_no_top_grasps_to_vary(candidates):
+    """Are candidates with no top grasp at all told they use 0 jaw directions and 0 heights?"""
+    assert message("synthesis_candidates", {"synthesis": [BOX]}, outputs(ok(candidates[12:]))) == \
+        (f"for {DESCRIBED} the top grasps use 0 jaw direction(s) at least 20 deg apart and 0 height(s) at least "
+         "1 cm apart; make at least 2 of each")
+
+
+def test_the_order_hint_of_an_approach_exactly_right_is_quiet(box):
+    """Is a side candidate from +x that needs a wrist roll but points exactly at the object (the cosine of its
+    approach error rounding to just over 1) given no hint, without a NumPy warning (the cosine is clipped)?"""
+    import warnings
+
+    from grasplab.kinematics import mat_to_quat
+
+    model = build_variant(box)
+    at_object = np.array([-1.0, 0.0, 0.0])
+    for k in range(1000):  # the jaw turned 30 deg and more out of level, until the cosine rounds above 1
+        jaw = np.array([0.0, np.cos(np.radians(30.0) + 1e-3 * k), np.sin(np.radians(30.0) + 1e-3 * k)])
+        quat = mat_to_quat(np.column_stack([jaw, np.cross(at_object, jaw), at_object]))
+        if quat_to_mat(quat)[:, 2] @ at_object > 1.0:
+            break
+    else:
+        raise AssertionError("no turn of the jaw gives a cosine above 1")
+    pose = np.r_[0.55, 0.0, 0.425, quat]
+    assert arm_targets(model, pose).roll_residual > 0.5
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert ext_judges._order_hint(model, SimpleNamespace(approach="+x"), pose) == ""
+
+
+def test_an_estimate_in_other_shapes_and_as_text_is_read_as_numbers():
+    """Is a position given as a (1, 3) nested list read as the 3 numbers it holds (1 cm too high: 'in height'),
+    and are half-sizes written as text read as numbers (full extents told that half_size holds half-extents)?"""
+    cases = {"perception": [BOX]}
+    assert message("perception_position", cases, outputs(ok([[[0.5, 0.0, 0.435]], 0.0, [0.03, 0.02, 0.025]]))) == \
+        ("the position estimate of the object in hidden scene 0 is more than 5 mm off (in height); it is the centre "
+         "of the object, half its height below its top")
+    assert message("perception_size", cases, outputs(ok([[0.5, 0.0, 0.425], 0.0, ["0.06", "0.04", "0.05"]]))) == \
+        ("a half-size estimate of the object in hidden scene 0 is more than 3 mm off. They are about twice the "
+         "right size: half_size holds half-extents, not full ones.")
+
+
+def test_a_perfect_cone_passes_whatever_the_scale_of_mu():
+    """Is a perfect cone of 4 edges accepted even for mu = 1e-120 (its spread is measured by angle about a unit
+    direction, not by products of such tiny sideways parts, which would underflow to 0)?"""
+    tiny = np.array([[1e-120, 0.0, 1.0], [0.0, 1e-120, 1.0], [-1e-120, 0.0, 1.0], [0.0, -1e-120, 1.0]])
+    assert ext_judges._cone_problem(tiny, [0.0, 0.0, 1.0], 1e-120, 4) == ""
+
+
+def test_the_torque_hint_allows_a_relative_1e6():
+    """Are unscaled torques 5e-7 off relatively (within 1e-6) still told they are not divided by the length, and
+    ones 5e-6 off (beyond 1e-6) not?"""
+    forces = np.array(CONE_EDGES)
+    arm = np.array([0.5, 0.0, 0.0])
+    unscaled = np.cross(arm, forces)
+    assert ext_judges._torque_hint(np.hstack([forces, (1 + 5e-7) * unscaled]), arm, 0.25) == \
+        ": they are not divided by the length"
+    assert ext_judges._torque_hint(np.hstack([forces, (1 + 5e-6) * unscaled]), arm, 0.25) == ""
+
+
+def test_an_epsilon_exactly_1e6_off_passes():
+    """For a set without force closure (epsilon 0), is an epsilon of exactly 1e-6 accepted and the next float up
+    refused?"""
+    cases = {"closure": {"epsilon": [ONE_SIDED]}}
+    assert ext_judges.closure_epsilon(cases, outputs(ok([False, 1e-6, 6, "out"]))) == {"epsilon": [1e-6]}
+    assert message("closure_epsilon", cases, outputs(ok([False, float(np.nextafter(1e-6, 1.0)), 6, "out"]))) == \
+        ("hidden wrench set 0: epsilon=0.000001 is not the smallest distance from the origin to a facet of the "
+         "wrenches' convex hull")
+
+
+def test_a_contact_given_in_whole_numbers_is_shown_as_floats():
+    """Is a contact given as whole numbers (position [0, 0, 0], normal [0, 0, -1]) read as floats, and shown so?"""
+    assert contact_message(contacts(lambda p, n, mu: [[0, 0, 0], [0, 0, -1], 0])) == \
+        (f"the contact at [0.0, 0.0, 0.0] of {HELD} has the normal [0.0, 0.0, -1.0], which is not the unit contact "
+         "normal pointing into the object. It points out of the object.")
+
+
+def test_the_own_speed_hint_is_pinned_at_its_limit():
+    """With the box turned 0.3 rad and moving at (0.3, 0.1, 0.05) m/s, is the own-speed hint given for a slip speed
+    exactly 1e-9 + 1e-6 times that speed above or below it, and not one float further out? (The speed is the norm of
+    the box's velocity in the world frame, where it is exact: measured in the box's turned frame it rounds
+    differently.)"""
+    model = build_variant(variant_from({"variant": {**BOX, "yaw": 0.3}}))
+    data = mujoco.MjData(model)
+    dof = model.jnt_dofadr[model.body_jntadr[model.body("target_object").id]]
+    data.qvel[dof:dof + 3] = [0.3, 0.1, 0.05]
+    mujoco.mj_forward(model, data)
+    own = float(np.linalg.norm([0.3, 0.1, 0.05]))
+    limit = 1e-9 + 1e-6 * own
+    for away in (np.inf, -np.inf):
+        got = own + float(np.copysign(limit, away))
+        while abs(got - own) > limit:
+            got = float(np.nextafter(got, own))
+        while abs(float(np.nextafter(got, away)) - own) <= limit:
+            got = float(np.nextafter(got, away))
+        assert ext_judges._speed_hint(got, model, data) == OWN_SPEED
+        assert ext_judges._speed_hint(float(np.nextafter(got, away)), model, data) == ""

@@ -19,13 +19,14 @@ from collections.abc import Callable
 from types import SimpleNamespace
 from unittest import mock
 
+import mujoco
 import numpy as np
 import pytest
 
 from autograder.assignments.lab07_01 import judges, reference
 from autograder.assignments.lab07_01.cases import make_cases
 from autograder.core.picks import PickOutcome
-from autograder.core.recording import scene
+from autograder.core.recording import get_state, scene
 from autograder.core.replay import Replay
 from autograder.core.verdict import Fail, judge
 
@@ -452,7 +453,8 @@ def test_unreadable_reach_evidence_is_replayed_as_nothing(lab, model):
     ((0.0, 0.006, 0.0), None, "6.0 mm and 0.00 deg"),
     ((0.0, 0.0, 0.0), [0.0, float(np.cos(0.015)), 0.0, float(np.sin(0.015))], "0.0 mm and 1.72 deg"),
     ((0.0, 0.0, -0.012), [0.0, float(np.cos(0.015)), 0.0, float(np.sin(0.015))], "12.0 mm and 1.72 deg"),
-], ids=["position-only", "angle-only", "both"])
+    ((0.1, 0.0, 0.0), None, "100.0 mm and 0.00 deg"),  # far off: 1000 mm a metre, to the tenth of a mm
+], ids=["position-only", "angle-only", "both", "far"])
 def test_a_target_not_reached_is_told_how_far(lab, model, off, quat, words):
     """Is gripper_base off a target in position only, or in angle only, told the move, how far in mm and deg, and
     the allowances, without the order hint?"""
@@ -507,6 +509,13 @@ def test_a_reached_target_must_return_true(lab, model, returned, text):
     rep = reach(model, returned=(True, returned, True))
     assert reach_message(lab, rep) == (
         f"move_to_pose reached [0.3, 0.2, 0.8] but returned {text}; it must return True once converged")
+
+
+def test_a_reached_target_that_returned_false_is_told_it_to_the_mm(lab, model):
+    """Is the first target, reached but answered False, named to the mm ([0.512, -0.1, 0.7] for
+    [0.51234, -0.1, 0.70049]), as the move is?"""
+    assert reach_message(lab, reach(model, returned=(False, True, True))) == (
+        "move_to_pose reached [0.512, -0.1, 0.7] but returned False; it must return True once converged")
 
 
 @pytest.mark.parametrize(("last", "text"), [(True, "True"), (0, "0"), (None, "None")])
@@ -762,6 +771,8 @@ def test_a_hold_exactly_5_cm_up_passes_and_a_float_lower_fails():
         "during the 1 s hold the object sank to 5.0 cm above its start (it must stay at least 5 cm up)")
     assert pick_message("pick_hold", [outcome(hold=-0.012)]) == (
         "during the 1 s hold the object sank to -1.2 cm above its start (it must stay at least 5 cm up)")
+    assert pick_message("pick_hold", [outcome(hold=-0.3)]) == (
+        "during the 1 s hold the object sank to -30.0 cm above its start (it must stay at least 5 cm up)")
 
 
 def test_a_lifted_object_not_held_by_both_pads_is_told():
@@ -925,6 +936,36 @@ def test_count_hint_sides(lab, name, n, hint):
     ncon, _, _ = counts(case)
     count = {"all": ncon, "all+1": ncon + 1, "all-1": ncon - 1}[n]
     assert judges._count_hint(count, case) == hint
+
+
+def test_count_hint_of_a_scene_without_contacts(lab):
+    """In a scene with no contact at all (the box of the scene held in the air, at its start above the table), does
+    _count_hint say 'every contact' for a count of 0 and nothing for a count of 1?"""
+    case = {"name": "before the pick", "variant": by_name(lab, "held in the air")["variant"]}
+    assert counts(case) == (0, 0, False)
+    assert judges._count_hint(0, case) == EVERY_HINT
+    assert judges._count_hint(1, case) == ""
+
+
+@pytest.fixture(scope="module")
+def fingers_on_the_table(lab):
+    """The scene resting on the table with the gantry lowered 0.36 m: both fingers stand on the table beside the box."""
+    case = by_name(lab, "resting on the table")
+    model, data = scene(case)
+    data.qpos[model.jnt_qposadr[model.joint("gantry_z_joint").id]] = -0.36
+    mujoco.mj_forward(model, data)
+    return dict(case, name="with the fingers on the table", state=get_state(model, data))
+
+
+def test_count_hint_counts_only_the_objects_contacts_as_its_own(fingers_on_the_table):
+    """With 12 contacts, 4 of them the box's with the table and 8 the fingers' with the table, is a count of the box's
+    4 told it counts the table too, a count of all 12 told it counts every contact, and a count of the fingers' 8
+    given no hint?"""
+    case = fingers_on_the_table
+    assert counts(case) == (12, 4, True)
+    assert judges._count_hint(4, case) == TABLE_HINT
+    assert judges._count_hint(12, case) == EVERY_HINT
+    assert judges._count_hint(8, case) == ""
 
 
 @pytest.mark.parametrize(("points", "words"), [
