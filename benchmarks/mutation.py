@@ -112,6 +112,8 @@ MODULES: dict[str, Module] = {
 STATUS = {0: "survived", 1: "killed", 3: "killed", 33: "no_tests", 5: "no_tests", 36: "timeout", 24: "timeout",
           -24: "timeout", 152: "timeout", 255: "timeout", -11: "crashed", -9: "crashed", 37: "killed"}
 COUNTS = ("mutants", "killed", "timeout", "survived", "no_tests", "crashed", "equivalent", "not_run")
+# The commit a staged copy was taken from, written into it.
+STAGED_COMMIT = ".staged-commit"
 
 
 # -- staging ---------------------------------------------------------------------------------
@@ -154,7 +156,15 @@ def stage(work: Path) -> Path:
         shutil.copy2(REPO / rel, target)
     shutil.copytree(root / "source" / "grasplab", root / "grasplab")
     shutil.copytree(root / "assets", root / "grasplab" / "assets")
+    (root / STAGED_COMMIT).write_text(commit_of(REPO), encoding="utf-8")
     return root
+
+
+def staged_commit(root: Path) -> str:
+    """The commit the staged copy was taken from (its working tree may have had changes on top), which a run
+    reports even when the repository has moved on while it ran."""
+    marker = root / STAGED_COMMIT
+    return marker.read_text(encoding="utf-8").strip() if marker.is_file() else commit_of(REPO)
 
 
 def prepare_mutants_dir(root: Path) -> None:
@@ -635,7 +645,8 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
     undetected = [(n, f) for f, res in per_file.items() for n, r in res.items() if r["status"] not in
                   ("killed", "not_run")]
     diff_of = diffs(root, undetected)
-    early = partial_results(chosen, per_file, diff_of, equivalent, {}, deselect, args, run_s)
+    commit = staged_commit(root)
+    early = partial_results(chosen, per_file, diff_of, equivalent, {}, deselect, args, run_s, commit)
     write_json(args.out, early)
     if args.survivors:
         write_survivors(args.survivors, early)
@@ -646,7 +657,7 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
         whole, left_out = run_whole(root, work, chosen, names, args.jobs)
         run_s["whole"] = time.perf_counter() - start
         deselect = deselect + [f"whole lane: {node}" for node in left_out]
-    results = partial_results(chosen, per_file, diff_of, equivalent, whole, deselect, args, run_s)
+    results = partial_results(chosen, per_file, diff_of, equivalent, whole, deselect, args, run_s, commit)
     if args.recheck:
         results["recheck"] = {"from": str(args.recheck), "carried_kills": len(carried)}
     if args.survivors:
@@ -655,7 +666,8 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
 
 
 def partial_results(chosen: dict[str, Module], per_file: dict, diff_of: dict[str, str], equivalent: dict[str, str],
-                    whole: dict[str, str], deselect: list[str], args: argparse.Namespace, run_s: dict) -> dict:
+                    whole: dict[str, str], deselect: list[str], args: argparse.Namespace, run_s: dict,
+                    commit: str) -> dict:
     """The JSON summary from the fast lane's results and whatever the whole lane has measured."""
     modules = {}
     for module, mod in chosen.items():
@@ -676,7 +688,7 @@ def partial_results(chosen: dict[str, Module], per_file: dict, diff_of: dict[str
         modules[module] = {"files": list(mod.files), "whole_lane_tests": [f"tests/{t}" for t in mod.tests],
                            "fast": count(fast, marked), "whole": count(whole_lane, marked) if whole else None,
                            "survivors": survivors}
-    return {"commit": commit_of(REPO), "jobs": args.jobs, "sample": args.sample, "run_s": run_s, "deselected": deselect,
+    return {"commit": commit, "jobs": args.jobs, "sample": args.sample, "run_s": run_s, "deselected": deselect,
             "lanes": {"fast": FAST_SELECTION, "whole": f"-m '{WHOLE_MARKS}' over each module's whole_lane_tests"},
             "modules": modules}
 

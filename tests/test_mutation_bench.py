@@ -60,6 +60,16 @@ def test_counts_and_kill_rate(mutation):
     assert mutation.count([], equivalent=0)["kill_rate"] is None
 
 
+def test_a_run_reports_the_commit_it_staged_not_the_one_checked_out_later(mutation, tmp_path):
+    """Does a run name the commit its staged copy was taken from (written into the copy), even after the repository
+    has moved on; and, for a copy without that record, the repository's current commit?"""
+    (tmp_path / ".staged-commit").write_text("0123456789abcdef0123456789abcdef01234567\n", encoding="utf-8")
+    assert mutation.staged_commit(tmp_path) == "0123456789abcdef0123456789abcdef01234567"
+    head = mutation.commit_of(REPO)
+    assert len(head) == 40 and head != "0123456789abcdef0123456789abcdef01234567"
+    assert mutation.staged_commit(tmp_path / "elsewhere") == head
+
+
 def test_docs_tables_are_replaced_between_the_markers(mutation, tmp_path):
     """Does --write-docs rewrite only the generated part of the page?"""
     survivor = {"name": "grasplab.export.x_f__mutmut_1", "file": "grasplab/export.py", "line": 7, "key": "k",
