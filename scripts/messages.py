@@ -90,7 +90,6 @@ WITHOUT_MUTANT = (
     "contact_points holds … points for the box …; it must hold one position per contact between the "
     "object and the gripper",
     "a finger pad touched the table in … of … steps (… ms of simulated time); it must never touch it",
-    "its jaw closes along …, not horizontally…",
     "its … quaternion has norm …, not 1",
     "its … orientation needs a wrist roll the gantry does not have…",
     "it is a top grasp, but its approach axis (gripper +z) is …, not down…",

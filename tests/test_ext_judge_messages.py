@@ -23,7 +23,7 @@ from autograder.core.picks import PickOutcome
 from autograder.core.recording import get_state, variant_from
 from autograder.core.verdict import Fail, judge
 from grasplab.grasps import Contact
-from grasplab.kinematics import arm_targets, quat_to_mat
+from grasplab.kinematics import arm_targets, mat_to_quat, quat_to_mat
 from grasplab.variants import build_variant
 
 BOX = {"xy": [0.5, 0.0], "half_size": [0.03, 0.02, 0.025], "mass": 0.2, "friction": 0.8, "shape": "box", "yaw": 0.0}
@@ -372,6 +372,243 @@ def test_a_candidate_pointing_up_is_told_it_is_turned(box, candidates):
     up = g._replace(grasp=np.r_[g.grasp[:3], 0.0, 0.0, 0.0, 1.0])
     assert ext_judges._candidate_problem(box, up) == \
         "it is a top grasp, but its approach axis (gripper +z) is [0.0, 0.0, 1.0], not down. " + TURNED
+
+
+# -- Grasp synthesis: the limits of a candidate ------------------------------------------------
+
+TALL = {**BOX, "half_size": [0.03, 0.02, 0.03125]}  # centre z 0.43125: the centre +- the half-height is exact
+CYLINDER = {**BOX, "shape": "cylinder", "half_size": [0.03, 0.03, 0.04], "yaw": np.pi / 4}  # face 0.03 m every way
+
+
+def turned(quat, angle: float, axis) -> np.ndarray:
+    """``quat`` (4,) turned by ``angle`` rad about the world ``axis`` (3,)."""
+    out = np.zeros(4)
+    mujoco.mju_mulQuat(out, np.r_[np.cos(angle / 2), np.sin(angle / 2) * np.asarray(axis, dtype=float)], quat)
+    return out
+
+
+def from_axes(jaw, approach) -> np.ndarray:
+    """The quaternion (4,) of a gripper whose +x (the jaw) and +z (the approach) are the unit ``jaw`` and
+    ``approach``."""
+    jaw, approach = np.asarray(jaw, dtype=float), np.asarray(approach, dtype=float)
+    return mat_to_quat(np.column_stack([jaw, np.cross(approach, jaw), approach]))
+
+
+def posed(g, which: str, *, at=None, quat=None):
+    """Candidate ``g`` with its ``which`` pose ('grasp' or 'pre_grasp') moved to position ``at`` (a dict index ->
+    value) and/or turned to ``quat``."""
+    pose = np.array(getattr(g, which), dtype=float)
+    for index, value in (at or {}).items():
+        pose[index] = value
+    if quat is not None:
+        pose[3:] = quat
+    return g._replace(**{which: pose})
+
+
+def test_a_candidate_grasp_is_checked_like_its_pre_grasp(box, candidates):
+    """Is a grasp (not only a pre_grasp) whose quaternion is not of norm 1 told its norm (of all four parts), and is
+    a pre_grasp or grasp needing a wrist roll told so with the quaternion-order hint that fits (none for a tilt of
+    0.01 rad)?"""
+    top, side = synthesis.as_grasp(candidates[0]), synthesis.as_grasp(candidates[12])
+    assert ext_judges._candidate_problem(box, posed(side, "grasp", quat=[1.0, 1.0, -1.0, -1.0])) == \
+        "its grasp quaternion has norm 2.000, not 1"
+    up_tilted = turned([0.0, 0.0, 0.0, 1.0], 0.01, [0.0, 1.0, 0.0])  # up (180 deg from down), tilted 0.01 rad
+    assert ext_judges._candidate_problem(box, posed(top, "pre_grasp", quat=up_tilted)) == \
+        "its pre_grasp orientation needs a wrist roll the gantry does not have. " + TURNED
+    assert ext_judges._candidate_problem(box, posed(top, "grasp", quat=tilted(0.01))) == \
+        "its grasp orientation needs a wrist roll the gantry does not have"
+
+
+def test_candidates_at_the_orientation_limits_pass(box, candidates):
+    """Does a candidate pass whose grasp and pre_grasp need exactly 1e-3 rad of wrist roll, a top one whose approach
+    axis is exactly 2 deg off down, and a side one whose approach axis is exactly 2 deg off the line at the
+    object (the limits being included)?"""
+    model = build_variant(box)
+    top, side = synthesis.as_grasp(candidates[0]), synthesis.as_grasp(candidates[12])
+    roll = exactly_at(tilted, 1e-3, lambda q: arm_targets(model, np.r_[0.5, 0.0, 0.5, q]).roll_residual, 1e-3)
+    assert ext_judges._candidate_problem(box, posed(posed(top, "grasp", quat=roll), "pre_grasp", quat=roll)) == ""
+    pitch = exactly_at(pitched, np.radians(2.0), lambda q: quat_to_mat(q)[:, 2] @ np.array([0.0, 0.0, -1.0]),
+                       np.cos(np.radians(2.0)))
+    assert ext_judges._candidate_problem(box, posed(top, "grasp", quat=pitch)) == ""
+    side_pitch = exactly_at(lambda a: turned(FROM_PLUS_X, a, [0.0, 1.0, 0.0]), np.radians(2.0),
+                            lambda q: quat_to_mat(q)[:, 2] @ -np.array([1.0, 0.0, 0.0]), np.cos(np.radians(2.0)))
+    assert ext_judges._candidate_problem(box, posed(side, "grasp", quat=side_pitch)) == ""
+
+
+def test_a_tilted_approach_is_shown_to_3_places(box, candidates):
+    """Is a top grasp whose approach axis is tilted 3 deg towards +x and +y shown its axis to 3 places, and a side
+    grasp from +x pitched 3 deg down told the direction its axis must point in and the one it has?"""
+    top, side = synthesis.as_grasp(candidates[0]), synthesis.as_grasp(candidates[12])
+    t = np.radians(3.0)  # sin 3 deg = 0.05234, cos 3 deg = 0.99863
+    leaning = from_axes([np.sqrt(0.5), -np.sqrt(0.5), 0.0], [np.sin(t) * np.sqrt(0.5), np.sin(t) * np.sqrt(0.5),
+                                                             -np.cos(t)])
+    assert ext_judges._candidate_problem(box, posed(top, "grasp", quat=leaning)) == \
+        "it is a top grasp, but its approach axis (gripper +z) is [0.037, 0.037, -0.999], not down"
+    assert ext_judges._candidate_problem(box, posed(side, "grasp", quat=turned(FROM_PLUS_X, -t, [0.0, 1.0, 0.0]))) == \
+        ("it comes from +x, so its approach axis (gripper +z) must point along [-1.0, 0.0, 0.0], at the object; it "
+         "is [-0.999, 0.0, -0.052]")
+
+
+def test_the_top_candidate_limits(box, candidates):
+    """Does a top candidate pass exactly 5 mm off the vertical, with its grasp exactly 3 cm below or 6 cm above the
+    object's top (0.45 m) and its pre_grasp exactly 3 cm above its grasp, and fail one float past each, and is an
+    offset of 80 mm shown as 80.0?"""
+    top = synthesis.as_grasp(candidates[0])  # grasp at z 0.45000000000000007, pre_grasp at 0.55, width 0.07
+
+    def problem(*moves) -> str:
+        g = top
+        for which, index, value in moves:
+            g = posed(g, which, at={index: value})
+        return ext_judges._candidate_problem(box, g)
+
+    assert problem(("grasp", 1, 0.005)) == problem(("pre_grasp", 1, -0.005)) == ""
+    assert problem(("grasp", 1, np.nextafter(0.005, 1.0))) == \
+        "its grasp is 5.0 mm off the vertical through the object's centre"
+    assert problem(("grasp", 1, 0.08)) == "its grasp is 80.0 mm off the vertical through the object's centre"
+    assert problem(("grasp", 2, 0.42000000000000004)) == problem(("grasp", 2, 0.51)) == ""  # 0.45...07 -0.03, +0.06
+    assert problem(("grasp", 2, np.nextafter(0.42000000000000004, 0.0))) == \
+        "its grasp height 0.420 m is not within 3 cm below to 6 cm above the object's top (0.450 m)"
+    assert problem(("grasp", 2, np.nextafter(0.51, 1.0))) == \
+        "its grasp height 0.510 m is not within 3 cm below to 6 cm above the object's top (0.450 m)"
+    assert problem(("grasp", 2, 0.41)) == \
+        "its grasp height 0.410 m is not within 3 cm below to 6 cm above the object's top (0.450 m)"
+    assert problem(("pre_grasp", 2, 0.4800000000000001)) == ""  # 0.45000000000000007 + 0.03
+    assert problem(("pre_grasp", 2, np.nextafter(0.4800000000000001, 0.0))) == \
+        "its pre_grasp is not at least 3 cm above its grasp"
+
+
+def test_the_side_candidate_limits(box, candidates):
+    """Does a side candidate pass exactly 5 mm to the side of the line through the centre, with its grasp exactly at
+    the object's face (a box's, and a turned cylinder's, whose face is its radius) or 5 cm beyond it, its pre_grasp
+    exactly 1 m out and its grasp exactly at the top of the object's height, and fail one float past each (a
+    pre_grasp 1.5 m out too), with an offset of 80 mm shown as 80.0?"""
+    plus_x, plus_y = synthesis.as_grasp(candidates[12]), synthesis.as_grasp(candidates[14])  # +y: face 0.02 m
+
+    def problem(g, which, index, value, v=box) -> str:
+        return ext_judges._candidate_problem(v, posed(g, which, at={index: value}))
+
+    stands = "(the face's distance from the centre depends on the shape, size and yaw)"
+    assert problem(plus_x, "grasp", 1, 0.005) == problem(plus_x, "pre_grasp", 1, -0.005) == ""
+    assert problem(plus_x, "grasp", 1, np.nextafter(0.005, 1.0)) == \
+        "its grasp is 5.0 mm to the side of the line through the object's centre"
+    assert problem(plus_x, "grasp", 1, 0.08) == \
+        "its grasp is 80.0 mm to the side of the line through the object's centre"
+    assert problem(plus_y, "grasp", 1, 0.02) == problem(plus_y, "grasp", 1, 0.07) == ""  # 0.02 + 0.05 == 0.07
+    assert problem(plus_y, "grasp", 1, np.nextafter(0.02, 0.0)) == \
+        ("its grasp stands 0.020 m out from the centre along +y, and it must stand between the object's face and 5 cm "
+         f"beyond it {stands}")
+    assert problem(plus_y, "grasp", 1, np.nextafter(0.07, 1.0)) == \
+        ("its grasp stands 0.070 m out from the centre along +y, and it must stand between the object's face and 5 cm "
+         f"beyond it {stands}")
+    assert problem(plus_y, "pre_grasp", 1, 1.0) == ""
+    for far in (np.nextafter(1.0, 2.0), 1.5):
+        assert problem(plus_y, "pre_grasp", 1, far) == \
+            (f"its pre_grasp stands {far:.3f} m out from the centre along +y, and it must stand more than 5 cm beyond "
+             f"the object's face {stands}")
+    cylinder = variant_from({"variant": CYLINDER})
+    round_y = synthesis.candidates_of(cylinder)[14]
+    assert problem(round_y, "grasp", 1, 0.03, cylinder) == ""
+    assert problem(round_y, "grasp", 1, np.nextafter(0.03, 0.0), cylinder) == \
+        ("its grasp stands 0.030 m out from the centre along +y, and it must stand between the object's face and 5 cm "
+         f"beyond it {stands}")
+    tall = variant_from({"variant": TALL})
+    tall_x = synthesis.candidates_of(tall)[12]  # at the centre's height, 0.43125 m
+    assert problem(tall_x, "grasp", 2, 0.4625, tall) == problem(tall_x, "grasp", 2, 0.4, tall) == ""  # +- 0.03125
+    assert problem(tall_x, "grasp", 2, np.nextafter(0.4625, 1.0), tall) == \
+        "its grasp height is outside the object's height"
+    assert problem(tall_x, "grasp", 2, np.nextafter(0.4, 0.0), tall) == \
+        "its grasp height is outside the object's height"
+
+
+def test_the_width_limits(box, candidates):
+    """Does a top candidate across the 6 cm of the box pass with a width of exactly 0.06 m or 0.09 m and fail one
+    float past each, and is the extent across a jaw tilted by 0.9e-3 rad measured along its horizontal direction
+    (a width 1e-8 m under 0.06 m still too narrow)?"""
+    top = synthesis.as_grasp(candidates[0])
+    narrower = ("its width 0.060 m is narrower than the object across the jaw: it must be at least the object's "
+                "extent along the jaw's closing direction, and at most 3 cm more")
+    assert ext_judges._candidate_problem(box, top._replace(width=0.06)) == ""
+    assert ext_judges._candidate_problem(box, top._replace(width=0.09)) == ""
+    assert ext_judges._candidate_problem(box, top._replace(width=np.nextafter(0.06, 0.0))) == narrower
+    assert ext_judges._candidate_problem(box, top._replace(width=np.nextafter(0.09, 1.0))) == \
+        ("its width 0.090 m is more than 3 cm wider than the object across the jaw: it must be at least the object's "
+         "extent along the jaw's closing direction, and at most 3 cm more")
+    tilted_jaw = posed(top, "grasp", quat=tilted(0.9e-3))
+    assert ext_judges._candidate_problem(box, tilted_jaw._replace(width=0.06 - 1e-8)) == narrower
+
+
+def test_a_scene_is_built_once_per_object(box, candidates):
+    """Is each object's scene built once for all its candidates, and does _candidate_problem use the scene it is
+    given rather than build another?"""
+    with mock.patch.object(ext_judges, "build_variant", wraps=build_variant) as built:
+        assert ext_judges.synthesis_candidates({"synthesis": [BOX, BOX]}, outputs(ok(candidates), ok(candidates))) == \
+            {"candidates": [16, 16]}
+    assert built.call_count == 2
+    model = build_variant(box)
+    with mock.patch.object(ext_judges, "build_variant", side_effect=AssertionError("built again")):
+        assert ext_judges._candidate_problem(box, synthesis.as_grasp(candidates[0]), model) == ""
+
+
+def test_two_jaw_directions_and_two_heights_are_enough(candidates):
+    """Do top grasps at 2 jaw directions (0 and 90 deg) and 2 heights pass, and 2 directions at 1 height fail,
+    told so?"""
+    value = [candidates[0], candidates[1], candidates[6], *candidates[12:]]  # jaw 0 deg at 0.45, 0.47; 90 deg at 0.45
+    assert ext_judges.synthesis_candidates({"synthesis": [BOX]}, outputs(ok(value))) == {"candidates": [7]}
+    assert message("synthesis_candidates", {"synthesis": [BOX]},
+                   outputs(ok([candidates[0], candidates[6], *candidates[12:]]))) == \
+        (f"for {DESCRIBED} the top grasps use 2 jaw direction(s) at least 20 deg apart and 1 height(s) at least 1 cm "
+         "apart; make at least 2 of each")
+
+
+def top_at(jaw_deg: float, z: float, quat=None) -> list:
+    """A top candidate of BOX with its jaw along ``jaw_deg`` deg (or turned to ``quat``), its grasp ``z`` m high."""
+    quat = reference_ext.top_quat(np.radians(jaw_deg)) if quat is None else quat
+    return [[0.5, 0.0, 0.55, *quat], [0.5, 0.0, z, *quat], 0.075, "top"]
+
+
+def test_jaw_directions_are_counted_on_a_half_circle(candidates):
+    """Are jaw directions counted modulo 180 deg on a circle of 180 deg, so that jaws at 0 and 160.5 deg (19.5 deg
+    apart across 180), and at 0 and -160.5 deg (19.5 deg apart), are one direction?"""
+    one = (f"for {DESCRIBED} the top grasps use 1 jaw direction(s) at least 20 deg apart and 2 height(s) at least "
+           "1 cm apart; make at least 2 of each")
+    for other in (160.5, -160.5):
+        value = [top_at(0.0, 0.45), top_at(other, 0.47), *candidates[12:]]
+        assert message("synthesis_candidates", {"synthesis": [BOX]}, outputs(ok(value))) == one
+
+
+def test_a_jaw_direction_is_the_jaw_s_own(candidates):
+    """Is a top grasp's jaw direction the yaw of its jaw (gripper +x) itself, so that a grasp pitched 1.9 deg and
+    rolled 0.9e-3 rad with its jaw 20.0012 deg from another's counts as a second direction (gripper +y's yaw being
+    19.9995 deg + 90 deg)?"""
+    p, r, yaw = np.radians(1.9), 0.9e-3, np.radians(19.9995)
+    rz = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, np.cos(p), -np.sin(p)], [0.0, np.sin(p), np.cos(p)]])
+    ry = np.array([[np.cos(r), 0.0, np.sin(r)], [0.0, 1.0, 0.0], [-np.sin(r), 0.0, np.cos(r)]])
+    quat = mat_to_quat(rz @ rx @ ry @ np.diag([1.0, -1.0, -1.0]))
+    value = [top_at(0.0, 0.45), top_at(0.0, 0.47, quat), *candidates[12:]]
+    assert ext_judges.synthesis_candidates({"synthesis": [BOX]}, outputs(ok(value))) == {"candidates": [6]}
+
+
+def test_a_hidden_grasp_s_position_is_shown_to_3_places():
+    """Is the position of a hidden grasp is_feasible misjudged shown to 3 places?"""
+    grasp = {**FEASIBILITY["grasp"], "grasp": [0.51234, 0.0, 0.49512, 0.0, 1.0, 0.0, 0.0], "width": 0.2}
+    assert message("synthesis_feasible", {"feasibility": [{**FEASIBILITY, "grasp": grasp}]}, outputs(ok(True))) == \
+        ("hidden grasp 0 (top grasp at [0.512, 0.0, 0.495] m, width 0.200 m): is_feasible said True, but it is "
+         "infeasible: its width 0.200 m is outside the jaw's range (0, 0.120] m")
+
+
+def test_a_ranked_width_exactly_1e9_off_is_a_new_grasp(candidates):
+    """Is a ranked grasp whose width is exactly 1e-9 m off a candidate's (0 m) not that candidate, and one 0.5e-9 m
+    off that candidate?"""
+    cases = {"synthesis": [BOX]}
+    shut = [candidates[0][0], candidates[0][1], 0.0, "top"]
+    with mock.patch.object(ext_judges, "synthesis", _ranking([False], extra=[synthesis.as_grasp(shut)])):
+        assert message("synthesis_ranking", cases, outputs(ok([[*shut[:2], 1e-9, "top"]]))) == \
+            (f"rank_grasps returned a grasp for {DESCRIBED} (#0, top) that is not one of the candidates it was "
+             "given: it must rank them, not make new ones")
+        assert message("synthesis_ranking", cases, outputs(ok([[*shut[:2], 0.5e-9, "top"]]))) == \
+            (f"your top-ranked grasp lifted 0 of 1 hidden objects (at least 1 needed); it failed on {DESCRIBED} "
+             "(top grasp, rise 2.3 cm)")
 
 
 # -- Perception --------------------------------------------------------------------------------

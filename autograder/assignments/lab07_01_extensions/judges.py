@@ -110,7 +110,8 @@ def _candidate_problem(v, g, model=None) -> str:
     elif g.approach in SIDE_DIRECTIONS:
         u = np.array([*SIDE_DIRECTIONS[g.approach], 0.0])
         if approach @ -u < ALIGN_COS:
-            return (f"it comes from {g.approach}, so its approach axis (gripper +z) must point along {(-u).tolist()}, "
+            toward = (0.0 - u).tolist()  # 0.0 - u, not -u: no "-0.0" in the message
+            return (f"it comes from {g.approach}, so its approach axis (gripper +z) must point along {toward}, "
                     f"at the object; it is {np.round(approach, 3).tolist()}" + _order_hint(model, g, g.grasp))
         face = reference_ext.half_extent(u[:2], half, v.yaw, v.shape)
         stands = (("grasp", g.grasp, (face, face + 0.05)), ("pre_grasp", g.pre_grasp, (face + 0.05, 1.0)))
@@ -128,8 +129,7 @@ def _candidate_problem(v, g, model=None) -> str:
                 return f"its {name} height is outside the object's height"
     else:
         return f"its approach {g.approach!r} is not one of 'top', '+x', '-x', '+y', '-y'"
-    if abs(jaw[2]) > 0.035:
-        return f"its jaw closes along {np.round(jaw, 3).tolist()}, not horizontally" + _order_hint(model, g, g.grasp)
+    # A jaw that is not horizontal was refused above: the wrist-roll residual is arcsin of the jaw's vertical part.
     need = 2 * reference_ext.half_extent(jaw[:2] / np.linalg.norm(jaw[:2]), half, v.yaw, v.shape)
     if not need <= g.width <= need + 0.03:
         how = ("narrower than the object across the jaw" if g.width < need
