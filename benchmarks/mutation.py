@@ -257,14 +257,17 @@ def mutant_defs(path: Path) -> dict[str, str]:
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and "__mutmut_" in node.name}
 
 
-def recheck_plan(previous: Path, root: Path, files: list[str], sample: int) -> tuple[list[str], dict[str, dict]]:
+def recheck_plan(previous: Path, root: Path, files: list[str], sample: int,
+                 settled: frozenset[str] = frozenset()) -> tuple[list[str], dict[str, dict]]:
     """The mutants to test again after the tests changed, and the results carried over from an earlier run.
 
     ``previous`` is the staged copy of the earlier run. A mutant whose mutated function reads the same in both
     copies is the same mutant: killed then, it is carried over (added tests kill at least what the old ones did;
     tests taken away would need a full run); survived, timed out or reached by no test, it runs again; never run,
     it stays unrun, so that both runs measure the same mutants. A mutant of a function whose code changed since
-    (it has another number or another text) runs again if the new sample holds it."""
+    (it has another number or another text) runs again if the new sample holds it. A survivor named in ``settled``
+    (judged equivalent since) is not run again: its earlier result is carried over, and it is counted as
+    equivalent."""
     rerun, carried = [], {}
     for file in files:
         before = meta_results(previous, file)
@@ -274,11 +277,20 @@ def recheck_plan(previous: Path, root: Path, files: list[str], sample: int) -> t
             short = name.rpartition(".")[2]
             same = short in old and old[short] == new.get(short)
             status = before.get(name, {}).get("status", "not_run") if same else "changed"
-            if status == "killed":
+            if status == "killed" or (name in settled and status not in ("not_run", "changed")):
                 carried[name] = before[name]
             elif status not in ("not_run", "changed") or (status == "changed" and name in in_sample):
                 rerun.append(name)
     return rerun, carried
+
+
+def settled_survivors(previous: Path, files: list[str]) -> frozenset[str]:
+    """The mutants that survived in the staged copy ``previous`` and are listed as equivalent now."""
+    equivalent = load_equivalent()
+    left = [(n, f) for f in files for n, r in meta_results(previous, f).items() if r["status"] not in
+            ("killed", "not_run")]
+    diff_of = diffs(previous, left) if left else {}
+    return frozenset(n for n, _ in left if equivalence_key(n, diff_of[n]) in equivalent)
 
 
 def run_fast(root: Path, files: list[str], jobs: int, deselect: list[str], sample: int = 1,
@@ -620,7 +632,8 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
     if "fast" in lanes:
         deselect = deselect or failing_tests(root / "mutants", FAST_SELECTION, 3600)
         print(f"deselected in the fast lane (fail without a mutant): {deselect}", file=sys.stderr, flush=True)
-        rerun, carried = recheck_plan(args.recheck, root, files, args.sample) if args.recheck else (None, {})
+        rerun, carried = (recheck_plan(args.recheck, root, files, args.sample, settled_survivors(args.recheck, files))
+                          if args.recheck else (None, {}))
         if args.recheck and args.resume:  # what this staged copy already measured stands
             done = {n for f in files for n, r in meta_results(root, f).items() if r["status"] != "not_run"}
             rechecked_before = [n for n in rerun if n in done]
@@ -628,7 +641,9 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
         else:
             rechecked_before = []
         if args.recheck:
-            print(f"recheck: {len(rerun)} mutants run again, {len(carried)} kills carried over from {args.recheck}",
+            kills = sum(r["status"] == "killed" for r in carried.values())
+            print(f"recheck: {len(rerun)} mutants run again, {kills} kills and {len(carried) - kills} equivalent "
+                  f"survivors carried over from {args.recheck}",
                   file=sys.stderr, flush=True)
         run_s["fast"] = run_fast(root, files, args.jobs, deselect, args.sample, rerun)
         rechecked = set(rerun or []) | set(carried) | set(rechecked_before)
@@ -641,7 +656,7 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
         for name, r in res.items():
             r["status"] = r["status"] if name in in_sample or name in rechecked else "not_run"
             if name in carried:
-                r["status"] = "killed"
+                r["status"] = carried[name]["status"]
     undetected = [(n, f) for f, res in per_file.items() for n, r in res.items() if r["status"] not in
                   ("killed", "not_run")]
     diff_of = diffs(root, undetected)
@@ -659,7 +674,9 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
         deselect = deselect + [f"whole lane: {node}" for node in left_out]
     results = partial_results(chosen, per_file, diff_of, equivalent, whole, deselect, args, run_s, commit)
     if args.recheck:
-        results["recheck"] = {"from": str(args.recheck), "carried_kills": len(carried)}
+        kills = sum(r["status"] == "killed" for r in carried.values())
+        results["recheck"] = {"from": str(args.recheck), "carried_kills": kills,
+                              "carried_equivalent": len(carried) - kills}
     if args.survivors:
         write_survivors(args.survivors, results)
     return results

@@ -119,3 +119,9 @@ def test_a_recheck_carries_kills_of_unchanged_mutants_and_reruns_the_rest(mutati
     rerun, carried = mutation.recheck_plan(before, after, ["a.py"], 2)
     assert set(carried) == {"a.x_f__mutmut_1"}
     assert rerun == ["a.x_f__mutmut_2", "a.x_f__mutmut_3", "a.x_g__mutmut_1"]
+    # a survivor judged equivalent since is not run again and keeps its result; a changed function's mutant runs
+    rerun, carried = mutation.recheck_plan(before, after, ["a.py"], 1,
+                                           frozenset({"a.x_f__mutmut_2", "a.x_g__mutmut_2"}))
+    assert carried == {"a.x_f__mutmut_1": {"status": "killed", "line": 0},
+                       "a.x_f__mutmut_2": {"status": "survived", "line": 0}}
+    assert rerun == ["a.x_f__mutmut_3", "a.x_g__mutmut_1", "a.x_g__mutmut_2"]
