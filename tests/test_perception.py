@@ -124,3 +124,35 @@ def test_errors_of_an_estimate_given_as_columns():
     column = (box.position + [0.003, 0.004, 0.0]).reshape(3, 1)
     got = pose_errors(box, column, 0.0, np.array([[0.021], [0.035], [0.04]]))
     assert got == pytest.approx((0.005, 0.0, 0.001))
+
+
+def test_the_camera_renders_1280_by_960_with_the_gripper_parked_out_of_view():
+    """Does observe render the top camera's depth and segmentation images 1280 pixels wide and 960 high, with the
+    gripper parked at gantry x -0.35, y 0.35 (gripper_base at (0.15, 0.35, 0.8)), so that only the floor, the table
+    top and the box are seen?"""
+    view = observe(SceneVariant((0.5, 0.05), (0.02, 0.03, 0.025), 0.2, 0.8, yaw=0.5))
+    assert view.depth.shape == (960, 1280) and view.segmentation.shape == (960, 1280)
+    np.testing.assert_allclose(view.data.body("gripper_base").xpos, [0.15, 0.35, 0.8], atol=1e-12)
+    seen = {view.model.geom(int(i)).name for i in np.unique(view.segmentation) if i >= 0}
+    assert seen == {"floor", "table_top", "target_object_geom"}
+
+
+def test_an_estimate_given_as_text_is_read_as_numbers():
+    """Does pose_errors read the position and half-sizes as float() reads them, text such as "0.503" too: a centre
+    3 mm along x and 4 mm along y off is 5 mm off, and one half-size 1 mm too long is 1 mm off?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.035, 0.04), 0.2, 0.8)
+    got = pose_errors(box, ["0.503", "0.004", "0.44"], 0.0, ["0.021", "0.035", "0.04"])
+    assert got == pytest.approx((0.005, 0.0, 0.001))
+
+
+def test_a_yaw_a_quarter_turn_or_0_7_rad_off_is_that_far_off_to_the_last_bit():
+    """Is a box turned by 0.7 or 0.9 rad, read a quarter turn further (yaw + pi/2, x and y swapped), exactly right
+    (yaw error 0.0, size error 0.0), and a box turned by 1 rad read at 0.3 rad exactly 0.7 rad off, 1.0 - 0.3 with no
+    rounding added? (0.7 and 0.9 rad are yaws where adding pi/2 in another order, or turning the other way, is off in
+    the last bits.)"""
+    swapped = np.array([0.035, 0.02, 0.04])
+    for yaw in (0.7, 0.9):
+        box = SceneVariant((0.5, 0.0), (0.02, 0.035, 0.04), 0.2, 0.8, yaw=yaw)
+        assert pose_errors(box, box.position, yaw + np.pi / 2, swapped) == (0.0, 0.0, 0.0)
+    box = SceneVariant((0.5, 0.0), (0.02, 0.035, 0.04), 0.2, 0.8, yaw=1.0)
+    assert pose_errors(box, box.position, 0.3, np.array(box.half_size)).yaw == 0.7

@@ -102,3 +102,25 @@ def test_a_trial_puts_back_the_control_callback_and_keeps_the_picks_output(capsy
     finally:
         mujoco.set_mjcb_control(None)
     assert capsys.readouterr().out == ""
+
+
+def _hover_at(z: float):
+    """A pick that turns gravity off and leaves the box at rest at (0.35, 0.2, z), clear of the gripper and table."""
+    def hover(controller, pre_grasp, grasp):
+        model, data = controller.model, controller.data
+        model.opt.gravity[:] = 0.0
+        joint = model.body_jntadr[model.body("target_object").id]
+        data.qpos[model.jnt_qposadr[joint]:model.jnt_qposadr[joint] + 3] = [0.35, 0.2, z]
+        data.qvel[model.jnt_dofadr[joint]:model.jnt_dofadr[joint] + 6] = 0.0
+
+    return hover
+
+
+def test_a_box_held_exactly_5_cm_up_is_not_lifted_and_one_float_higher_is():
+    """Is a trial's 'lifted' the reference picks' own test, object_z > start_z + 0.05: does a box left at rest, without
+    gravity, exactly 5 cm above its start (its height unchanged by the 1 s hold) count as not lifted, and one float
+    higher as lifted?"""
+    box = SceneVariant((0.35, 0.2), (0.02, 0.03, 0.03), 0.3, 0.8)
+    limit = box.position[2] + 0.05
+    assert reactive.pick_trial(box, _hover_at(limit)) is False
+    assert reactive.pick_trial(box, _hover_at(np.nextafter(limit, np.inf))) is True

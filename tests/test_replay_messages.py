@@ -272,3 +272,104 @@ def test_require_lift_names_the_object_and_rounds_the_rise():
         "my_pick did not lift the box of 2.5 x 4.0 x 6.0 cm (half-sizes [0.012, 0.02, 0.03] m), 0.20 kg, "
         "friction 0.80: it ended 1.0 cm above its start, and a pick must lift it at least 5 cm. "
         "Failure mode: slipped. ")
+
+
+# --- picks: the replay memo of a session, the outcome's fields ------------------------------------------------
+
+
+def test_a_session_replays_equal_evidence_once_and_other_picks_afresh(monkeypatch):
+    """Within a session, is evidence replayed once per content: the same picks and evidence again give the first
+    replay's outcomes without a second replay, while other picks with the same evidence get their own replay?"""
+    replays = []
+
+    def counted(picks, evidence, name):
+        replays.append(copy.deepcopy(picks))
+        return [f"outcome {len(replays)}"]
+
+    monkeypatch.setattr(picks_mod, "replayed_picks", counted)
+    evidence = {"traces": [_idle_trace()]}
+    other = {**CASE, "grasp": [0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0]}
+    with picks_mod.session():
+        assert pick_outcomes([CASE], evidence) == ["outcome 1"]
+        assert pick_outcomes([copy.deepcopy(CASE)], copy.deepcopy(evidence)) == ["outcome 1"]
+        assert pick_outcomes([other], evidence) == ["outcome 2"]
+    assert replays == [[CASE], [other]]
+
+
+def test_a_failed_or_unreadable_pick_call_is_named_in_its_fail():
+    """Is a pick call that raised, or whose record is unreadable, failed naming the student's function: the default
+    execute_pick, or the name given?"""
+    raised = {"traces": [_idle_trace(call={"ok": False, "error": "ZeroDivisionError: division by zero"})]}
+    with pytest.raises(Fail, match=_exact("execute_pick raised ZeroDivisionError: division by zero")):
+        replayed_picks([CASE], raised)
+    with pytest.raises(Fail, match=_exact("the evidence of pick_it is unreadable")):
+        replayed_picks([CASE], {"traces": [_idle_trace(call="junk")]}, "pick_it")
+
+
+def test_a_pick_ending_exactly_lift_min_up_reached_its_grasp_and_keeps_its_grip_peak(monkeypatch):
+    """Does the outcome of a pick that ends exactly LIFT_MIN up carry the replay's grip peak (12.5 N here), and is
+    that pick taken to have reached its grasp: its mode, the sweep's classifier on its rise end_z - start_z (which
+    rounds a hair below LIFT_MIN here), is "slipped", never "did not converge"?"""
+    real = picks_mod.replay
+
+    def gripped(case, trace, waits=None):
+        rep = real(case, trace, waits)
+        rep.grip_peak = 12.5
+        return rep
+
+    monkeypatch.setattr(picks_mod, "replay", gripped)
+    outcome = _lifted_by(monkeypatch, lambda z: z + LIFT_MIN)
+    assert outcome.end_z - outcome.start_z < LIFT_MIN
+    assert outcome.grip_peak == 12.5 and outcome.mode == "slipped"
+
+
+def test_an_object_resting_on_the_table_is_no_gripper_on_the_table():
+    """Does watch_pick count only a gripper geom touching the table: a capsule resting on it for 5 steps (MuJoCo lists
+    the capsule first in their contact, the table second), the gripper at home, gives 0 table steps?"""
+    capsule = {"variant": variant_dict(SceneVariant((0.5, 0.0), (0.02, 0.02, 0.04), 0.2, 0.8, shape="capsule")),
+               "grasp": [0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0]}
+    model, _ = scene(capsule)
+    seen = watch_pick(capsule, {"ctrl": [[0.0] * model.nu] * 5})
+    assert seen.table_steps == 0 and seen.reached_grasp is False
+
+
+def test_the_reach_angle_tolerance_is_inclusive(monkeypatch):
+    """Does a gripper at the grasp position count as having reached the grasp when its orientation is exactly
+    REACH_ANGLE_TOL (0.02 rad) off, and not when it is one float more?"""
+    model, data = scene(CASE)
+    row = [0.0] * model.nu
+    data.ctrl[:] = row
+    mujoco.mj_step(model, data)
+    body = scene_ids(model).gripper_body
+    grasp = [*data.xpos[body], *data.xquat[body]]
+    for angle, reached in ((0.02, True), (float(np.nextafter(0.02, 1.0)), False)):
+        monkeypatch.setattr(picks_mod, "quat_angle", lambda q1, q2, angle=angle: angle)
+        assert watch_pick({**CASE, "grasp": grasp}, {"ctrl": [row]}).reached_grasp is reached
+
+
+def test_require_lift_names_a_cylinder_and_the_collisions_in_full():
+    """Does the message of a collided pick name a cylinder with its sizes (half-sizes 7.5 x 7.5 x 2 cm: 15.0 x 15.0 x
+    4.0 cm), round its rise from its own start (0.44 m to 0.4537 m: 1.4 cm) and count the table steps (12), word for
+    word?"""
+    variant = {"shape": "cylinder", "half_size": [0.075, 0.075, 0.02], "mass": 0.5, "friction": 0.6}
+    outcome = PickOutcome(returned=False, start_z=0.44, end_z=0.4537, min_hold_z=0.4537, both_pads=False,
+                          finger_table_steps=3, n_steps=900, variant=variant, mode="collided", table_steps=12)
+    with pytest.raises(Fail, match=_exact(
+            "my_pick did not lift the cylinder of 15.0 x 15.0 x 4.0 cm (half-sizes [0.075, 0.075, 0.02] m), 0.50 kg, "
+            "friction 0.60: it ended 1.4 cm above its start, and a pick must lift it at least 5 cm. Failure mode: "
+            "collided. The gripper touched the table in 12 simulation steps before your pick returned. Check the "
+            "heights you send to move_to_pose (the pads reach below gripper_base), and the last arm command your "
+            "pick leaves in ctrl: the arm keeps driving towards it, pads and all.")):
+        require_lift(outcome, "my_pick")
+
+
+def test_require_lift_says_how_high_a_slipped_object_rose():
+    """Does the message of a slipped pick say how high the object rose (2.34 cm: 2.3 cm), word for word?"""
+    outcome = PickOutcome(returned=True, start_z=0.0, end_z=0.002, min_hold_z=0.0, both_pads=False,
+                          finger_table_steps=0, n_steps=900, mode="slipped", peak_rise=0.0234)
+    with pytest.raises(Fail, match=_exact(
+            "the pick did not lift the object: it ended 0.2 cm above its start, and a pick must lift it at least 5 "
+            "cm. Failure mode: slipped. It rose 2.3 cm and then slid out of the jaw. Compare your grip force with m g "
+            "/ (2 mu) for this box (two pads, each holding by friction), and keep the jaw closed until the pick "
+            "returns.")):
+        require_lift(outcome)

@@ -185,3 +185,50 @@ def test_each_infeasibility_is_told_in_words_and_numbers():
                         (_top(box, 0.42, 0.05),
                          "at its grasp pose, with the jaw open to its width, a gripper geom touches the table")):
         assert synthesis.infeasible_because(model, grasp) == want
+
+
+class _Lowest:
+    """A stand-in generator: every uniform draw at its low end, and random() the given number."""
+
+    def __init__(self, draw: float):
+        self.draw = draw
+
+    def uniform(self, low, high):
+        return low
+
+    def random(self):
+        return self.draw
+
+
+def test_a_box_has_its_long_side_along_x_on_exactly_half_the_draws():
+    """Does a box put its long side along x when rng.random() is at least 0.5 (0.5 itself, the first of the upper
+    half of [0, 1)), and along y just below 0.5, so that each way has exactly half the draws? With every uniform draw
+    at its low end, is it the box of half-sizes (3, 1.5, 2) cm or (1.5, 3, 2) cm at (0.4, -0.12), 0.3 kg, friction
+    0.4, yaw -pi?"""
+    along_x = synthesis.sample_object(_Lowest(0.5), "box")
+    assert along_x == SceneVariant((0.4, -0.12), (0.03, 0.015, 0.02), 0.3, 0.4, "box", -np.pi)
+    along_y = synthesis.sample_object(_Lowest(np.nextafter(0.5, 0.0)), "box")
+    assert along_y == SceneVariant((0.4, -0.12), (0.015, 0.03, 0.02), 0.3, 0.4, "box", -np.pi)
+
+
+def test_a_grasp_pose_must_hold_exactly_7_numbers():
+    """Does as_grasp read a grasp pose given as one row (1, 7) as its 7 numbers, and refuse one of 8 numbers, in
+    exactly those words?"""
+    pose = [0.5, 0.0, 0.5, 0.0, 1.0, 0.0, 0.0]
+    g = synthesis.as_grasp((pose, [pose], 0.05, "top"))
+    assert g.grasp.shape == (7,) and g.grasp.tolist() == pose
+    with pytest.raises(ValueError) as long:
+        synthesis.as_grasp((pose, [*pose, 0.0], 0.05, "top"))
+    assert str(long.value) == "a grasp must be Grasp(pre_grasp (7,), grasp (7,), width, approach)"
+
+
+def test_a_wrist_roll_of_exactly_1e_6_rad_is_allowed_and_one_float_more_is_not():
+    """Is a pre-grasp that needs a wrist roll of exactly 1e-6 rad (tilted 1e-6 rad about the jaw's normal: half-angle
+    5e-7 in its quaternion) feasible, and one needing 1e-6 rad and one float more (half-angle a float past 5e-7) not?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.03, 0.03), 0.3, 0.8)
+    model = build_variant(box)
+    good = _top(box, box.position[2] + box.half_size[2] + 0.02, 0.05)
+    for half_angle, want in ((5e-7, ""), (np.nextafter(5e-7, 1.0),
+                                          "its pre-grasp orientation needs a wrist roll the gantry does not have")):
+        rolled = np.r_[0.0, np.cos(half_angle), 0.0, np.sin(half_angle)]
+        assert synthesis.infeasible_because(model, good._replace(pre_grasp=np.r_[good.pre_grasp[:3], rolled])) == want
