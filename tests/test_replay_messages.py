@@ -180,18 +180,32 @@ def _lifted_by(monkeypatch, rise_of):
     return outcome
 
 
-def test_a_pick_ending_exactly_lift_min_up_is_a_lift(monkeypatch):
-    """Does a pick that ends exactly LIFT_MIN above its start count as lifted, its own rise its peak, unwatched?"""
-    outcome = _lifted_by(monkeypatch, lambda z: z + LIFT_MIN)
-    assert outcome.end_z == outcome.start_z + LIFT_MIN
-    assert outcome.peak_rise == outcome.end_z - outcome.start_z and outcome.table_steps == 0
+def _end_rising_just_lift_min(start_z: float) -> float:
+    """The lowest end height whose rise end - start_z is at least LIFT_MIN (the rise cannot be exactly LIFT_MIN from
+    every start: from this scene's start the smallest such rise is 0.050000000000000044 m)."""
+    end = start_z + LIFT_MIN
+    while end - start_z < LIFT_MIN:
+        end = float(np.nextafter(end, np.inf))
+    while float(np.nextafter(end, -np.inf)) - start_z >= LIFT_MIN:
+        end = float(np.nextafter(end, -np.inf))
+    return end
+
+
+def test_a_pick_rising_just_lift_min_is_a_lift(monkeypatch):
+    """Does a pick whose rise end_z - start_z is the smallest float rise at least LIFT_MIN count as lifted: its own
+    rise its peak, unwatched, no failure mode, and require_lift passes?"""
+    outcome = _lifted_by(monkeypatch, _end_rising_just_lift_min)
+    assert outcome.end_z - outcome.start_z == 0.050000000000000044
+    assert outcome.peak_rise == 0.050000000000000044 and outcome.table_steps == 0 and outcome.mode == ""
     assert outcome.returned is True
-    require_lift(outcome)  # (its mode is computed from end_z - start_z, which rounds below LIFT_MIN here)
+    require_lift(outcome)
 
 
-def test_a_pick_ending_just_below_lift_min_is_watched(monkeypatch):
-    """Does a pick that ends a hair below LIFT_MIN get watched, its mode taken from what the watch saw?"""
-    outcome = _lifted_by(monkeypatch, lambda z: np.nextafter(z + LIFT_MIN, -np.inf))
+def test_a_pick_rising_one_float_less_is_watched_and_failed(monkeypatch):
+    """Does a pick that ends one float lower than that get watched, its mode taken from what the watch saw, and
+    fail require_lift with it?"""
+    outcome = _lifted_by(monkeypatch, lambda z: float(np.nextafter(_end_rising_just_lift_min(z), -np.inf)))
+    assert outcome.end_z - outcome.start_z < LIFT_MIN
     assert outcome.peak_rise == 0.125 and outcome.table_steps == 7 and outcome.mode == "collided"
     with pytest.raises(Fail, match="Failure mode: collided"):
         require_lift(outcome)
@@ -306,10 +320,10 @@ def test_a_failed_or_unreadable_pick_call_is_named_in_its_fail():
         replayed_picks([CASE], {"traces": [_idle_trace(call="junk")]}, "pick_it")
 
 
-def test_a_pick_ending_exactly_lift_min_up_reached_its_grasp_and_keeps_its_grip_peak(monkeypatch):
-    """Does the outcome of a pick that ends exactly LIFT_MIN up carry the replay's grip peak (12.5 N here), and is
-    that pick taken to have reached its grasp: its mode, the sweep's classifier on its rise end_z - start_z (which
-    rounds a hair below LIFT_MIN here), is "slipped", never "did not converge"?"""
+def test_a_pick_rising_just_lift_min_keeps_its_grip_peak_and_no_failure_mode(monkeypatch):
+    """Does the outcome of a pick that rises just LIFT_MIN (the smallest float rise at least LIFT_MIN) carry the
+    replay's grip peak (12.5 N here), and no failure mode at all (the same rise the sweep's classifier reads), never
+    "did not converge"?"""
     real = picks_mod.replay
 
     def gripped(case, trace, waits=None):
@@ -318,9 +332,9 @@ def test_a_pick_ending_exactly_lift_min_up_reached_its_grasp_and_keeps_its_grip_
         return rep
 
     monkeypatch.setattr(picks_mod, "replay", gripped)
-    outcome = _lifted_by(monkeypatch, lambda z: z + LIFT_MIN)
-    assert outcome.end_z - outcome.start_z < LIFT_MIN
-    assert outcome.grip_peak == 12.5 and outcome.mode == "slipped"
+    outcome = _lifted_by(monkeypatch, _end_rising_just_lift_min)
+    assert outcome.end_z - outcome.start_z == 0.050000000000000044
+    assert outcome.grip_peak == 12.5 and outcome.mode == ""
 
 
 def test_an_object_resting_on_the_table_is_no_gripper_on_the_table():

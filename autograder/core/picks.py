@@ -124,7 +124,8 @@ def replayed_picks(picks: list, evidence, name: str = "execute_pick") -> list[Pi
         start_z = float(start.xpos[ids.object_body, 2])
         end_z = float(rep.snapshots[0].xpos[ids.object_body, 2])
         hold = rep.object_z[rep.student_steps:]
-        seen = watch_pick(case, trace) if end_z < start_z + LIFT_MIN else PickWatch(end_z - start_z, 0, True)
+        lifted = end_z - start_z >= LIFT_MIN  # the rise, as the sweep's failure_mode and require_lift read it
+        seen = PickWatch(end_z - start_z, 0, True) if lifted else watch_pick(case, trace)
         outcomes.append(PickOutcome(
             returned=returned, start_z=start_z, end_z=end_z,
             min_hold_z=float(hold.min()) if len(hold) else -np.inf,
@@ -171,7 +172,7 @@ def describe_object(variant: dict) -> str:
 
 def require_lift(outcome: PickOutcome, name: str = "the pick") -> None:
     """Fail, naming the object and how the pick failed (the sweep's failure modes), unless it lifted LIFT_MIN."""
-    if outcome.end_z >= outcome.start_z + LIFT_MIN:
+    if outcome.end_z - outcome.start_z >= LIFT_MIN:
         return
     advice = ADVICE[outcome.mode or "missed"].format(table_steps=outcome.table_steps,
                                                      peak_cm=100 * outcome.peak_rise, slip_cm=100 * SLIP_RISE)
