@@ -710,6 +710,36 @@ def partial_results(chosen: dict[str, Module], per_file: dict, diff_of: dict[str
             "modules": modules}
 
 
+def reclassified(results: dict, equivalent: dict[str, str]) -> dict:
+    """``results`` with each survivor's equivalence, and the counts and kill rates, read again from ``equivalent``
+    (mutants judged equivalent after the run)."""
+    out = json.loads(json.dumps(results))
+    for data in out["modules"].values():
+        for m in data["survivors"]:
+            m["equivalent"] = equivalent.get(m["key"])
+        marked = sum(m["equivalent"] is not None for m in data["survivors"])
+        for lane in LANES:
+            c = data.get(lane)
+            if c:
+                statuses = [k for k in COUNTS[1:] if k != "equivalent" for _ in range(c.get(k, 0))]
+                data[lane] = count(statuses, marked)
+    return out
+
+
+def merged(parts: list[dict]) -> dict:
+    """One summary from several runs (a full pass, then rechecks of some modules): a module's results come from
+    the last run that measured it; each run's commit, modules and time are kept under ``runs``."""
+    out = json.loads(json.dumps(parts[0]))
+    out["runs"] = []
+    for part in parts:
+        out["modules"].update(json.loads(json.dumps(part["modules"])))
+        out["runs"].append({"commit": part["commit"], "modules": list(part["modules"]), "run_s": part.get("run_s", {}),
+                            **({"recheck": part["recheck"]} if "recheck" in part else {})})
+    out["commit"] = parts[-1]["commit"]
+    out["deselected"] = sorted({d for part in parts for d in part.get("deselected", [])})
+    return out
+
+
 def write_json(path: Path, results: dict) -> None:
     """The JSON summary (written after the fast lane, and again after the whole lane)."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -755,7 +785,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="test only every N-th mutant of each file (the rest stay 'not_run'); default all")
     parser.add_argument("--resume", action="store_true",
                         help="reuse the staged copy in --work (and its results): e.g. --lane whole after --lane fast")
-    parser.add_argument("--from-json", type=Path, help="no run: take the results from this JSON")
+    parser.add_argument("--from-json", type=Path, action="append", default=[],
+                        help="no run: take the results from this JSON (repeatable: a module's results come from the "
+                             "last file that has it); equivalence is read again from the equivalents file")
     parser.add_argument("--recheck", type=Path, metavar="STAGE",
                         help="after adding tests: the staged copy (WORK/stage) of an earlier fast lane; its kills in "
                              "unchanged files are carried over and only the rest of the sample runs again")
@@ -766,7 +798,10 @@ def main(argv: list[str] | None = None) -> int:
     if not args.from_json and not args.out:
         parser.error("--out is required unless --from-json is given")
     if args.from_json:
-        results = json.loads(args.from_json.read_text(encoding="utf-8"))
+        parts = [json.loads(p.read_text(encoding="utf-8")) for p in args.from_json]
+        results = reclassified(merged(parts) if len(parts) > 1 else parts[0], load_equivalent())
+        if args.out:
+            write_json(args.out, results)
     else:
         work = args.work or Path(tempfile.mkdtemp(prefix="mutation-"))
         results = measure(args, work)

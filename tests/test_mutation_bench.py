@@ -125,3 +125,39 @@ def test_a_recheck_carries_kills_of_unchanged_mutants_and_reruns_the_rest(mutati
     assert carried == {"a.x_f__mutmut_1": {"status": "killed", "line": 0},
                        "a.x_f__mutmut_2": {"status": "survived", "line": 0}}
     assert rerun == ["a.x_f__mutmut_3", "a.x_g__mutmut_1", "a.x_g__mutmut_2"]
+
+
+def _summary(commit: str, modules: dict) -> dict:
+    return {"commit": commit, "jobs": 2, "sample": 1, "run_s": {"fast": 60.0}, "deselected": [], "modules": modules}
+
+
+def _module(statuses: list[str], survivors: list[dict]) -> dict:
+    return {"files": ["a.py"], "fast": {**dict.fromkeys(("mutants", "killed", "timeout", "survived", "no_tests",
+                                                         "crashed", "equivalent", "not_run"), 0),
+                                        **{k: statuses.count(k) for k in set(statuses)}, "mutants": len(statuses)},
+            "survivors": survivors}
+
+
+def test_a_summary_is_read_again_with_mutants_judged_equivalent_since(mutation):
+    """When a survivor is judged equivalent after its run, does reading the JSON again mark it, and count the kill
+    rate without it: 3 killed of 5, one survivor and one timeout, is 60 %, and 75 % once the survivor is
+    equivalent?"""
+    survivors = [{"key": "a.x_f:0000000001", "fast": "survived", "equivalent": None},
+                 {"key": "a.x_f:0000000002", "fast": "timeout", "equivalent": None}]
+    results = _summary("c1", {"m": _module(["killed"] * 3 + ["survived", "timeout"], survivors)})
+    assert mutation.reclassified(results, {})["modules"]["m"]["fast"]["kill_rate"] == 0.6
+    again = mutation.reclassified(results, {"a.x_f:0000000001": "the same either way"})
+    assert again["modules"]["m"]["fast"]["kill_rate"] == 0.75 and again["modules"]["m"]["fast"]["equivalent"] == 1
+    assert [m["equivalent"] for m in again["modules"]["m"]["survivors"]] == ["the same either way", None]
+    assert results["modules"]["m"]["survivors"][0]["equivalent"] is None  # the input is left as it was
+
+
+def test_a_recheck_replaces_the_full_pass_for_the_modules_it_measured(mutation):
+    """Does merging a full pass with a later recheck of one module take that module from the recheck, keep the others
+    from the full pass, and record both runs' commits and modules?"""
+    full = _summary("c1", {"m": _module(["survived"], []), "n": _module(["killed"], [])})
+    recheck = {**_summary("c2", {"m": _module(["killed"], [])}), "recheck": {"from": "s", "carried_kills": 0}}
+    out = mutation.merged([full, recheck])
+    assert out["modules"]["m"]["fast"]["killed"] == 1 and out["modules"]["n"]["fast"]["killed"] == 1
+    assert [(r["commit"], r["modules"]) for r in out["runs"]] == [("c1", ["m", "n"]), ("c2", ["m"])]
+    assert out["commit"] == "c2" and full["modules"]["m"]["fast"]["killed"] == 0
