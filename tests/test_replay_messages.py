@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import re
+from types import SimpleNamespace
 
 import mujoco
 import numpy as np
@@ -12,8 +13,9 @@ import pytest
 from autograder.assignments.lab07_01 import reference
 from autograder.assignments.lab07_01.cases import variant_dict
 from autograder.core import picks as picks_mod
+from autograder.core import replay as replay_mod
 from autograder.core.picks import PickOutcome, PickWatch, pick_outcomes, replayed_picks, require_lift, watch_pick
-from autograder.core.recording import get_state, record_picks, scene
+from autograder.core.recording import Recorder, get_state, record_picks, scene
 from autograder.core.replay import QPOS_DIVERGENCE, QVEL_DIVERGENCE, replay
 from autograder.core.verdict import Fail
 from grasplab.scene import scene_ids
@@ -126,6 +128,106 @@ def test_an_idle_replay_counts_no_table_steps():
     rep = replay(CASE, _idle_trace(), {0: 5})
     assert rep.finger_table_steps == 0 and isinstance(rep.finger_table_steps, int)
     assert rep.object_z.shape == (5,) and rep.grip_peak == 0.0
+
+
+@pytest.mark.parametrize("part", ["initial", "ctrl"])
+def test_malformed_evidence_has_its_message(part):
+    """Is a trace whose start state or commands are not numbers (strings) refused as malformed, in exactly those
+    words, rather than compared or checked as text?"""
+    model, _ = scene(CASE)
+    trace = _idle_trace()
+    trace[part] = ["x"] * len(trace["initial"]) if part == "initial" else [["x"] * model.nu]
+    with pytest.raises(Fail, match=_exact("the recorded evidence is malformed, so this test cannot be replayed")):
+        replay(CASE, trace)
+
+
+@pytest.mark.parametrize("checkpoints", ["tuple", [1], "junk"])
+def test_unreadable_checkpoints_have_their_message(checkpoints):
+    """Are checkpoints that are not a list (even a tuple of good checkpoints, or a string) or hold a non-dict refused
+    as unreadable, in exactly those words?"""
+    trace = _idle_trace()
+    trace["checkpoints"] = tuple(trace["checkpoints"]) if checkpoints == "tuple" else checkpoints
+    with pytest.raises(Fail, match=_exact("the recorded checkpoints are unreadable: the evidence is inconsistent")):
+        replay(CASE, trace)
+
+
+def test_a_checkpoint_past_the_logged_commands_has_its_message():
+    """Is a checkpoint claiming 1 step when no command was logged refused, in exactly those words?"""
+    trace = _idle_trace()
+    trace["checkpoints"][0]["steps"] = 1
+    with pytest.raises(Fail, match=_exact(
+            "the recorded steps are missing or out of order: the evidence is inconsistent")):
+        replay(CASE, trace)
+
+
+def test_a_command_logged_after_the_last_call_has_its_message():
+    """Is a command logged after the only checkpoint (at step 0) refused, in exactly those words?"""
+    model, _ = scene(CASE)
+    trace = _idle_trace()
+    trace["ctrl"] = [[0.0] * model.nu]
+    with pytest.raises(Fail, match=_exact("commands were logged after the last call: the evidence is inconsistent")):
+        replay(CASE, trace)
+
+
+def test_the_smallest_applied_force_is_refused():
+    """Is an applied force of the smallest positive float (5e-324 N, printed 4.9e-324) already refused (the limit is
+    0, exclusive)?"""
+    trace = _idle_trace(lambda m, d: d.qfrc_applied.__setitem__(0, 5e-324))
+    with pytest.raises(Fail, match=_exact(DIVERGED.format(q="0", v="0", f="4.9e-324"))):
+        replay(CASE, trace)
+
+
+def test_the_grip_peak_is_the_largest_finger_force_and_zero_without_steps():
+    """Is grip_peak 0.0 for a replay of no steps, and, for one grader step with the fingers at 0 commanded to 1/64 and
+    -1/32 m (kp 1000 N/m: 15.625 N and -31.25 N), the largest magnitude, exactly 31.25 N?"""
+    assert replay(CASE, _idle_trace()).grip_peak == 0.0
+
+    def fingers(model, data):
+        data.ctrl[model.actuator("finger_left").id] = 1 / 64
+        data.ctrl[model.actuator("finger_right").id] = -1 / 32
+
+    assert replay(CASE, _idle_trace(fingers), {0: 1}).grip_peak == 31.25
+
+
+def test_each_logged_command_is_simulated_once(monkeypatch):
+    """Does the replay of 3 logged commands step exactly 3 times (a height per step), not more?"""
+    model, data = scene(CASE)
+    with Recorder(model, data) as rec:
+        data.ctrl[2] = 0.01
+        mujoco.mj_step(model, data, nstep=3)
+        rec.checkpoint(None)
+    real, steps = replay_mod._Stepper.step, []
+
+    def counted(self):
+        steps.append(len(steps))
+        if len(steps) > 3:
+            raise AssertionError("the replay stepped more often than the 3 logged commands")
+        real(self)
+
+    monkeypatch.setattr(replay_mod._Stepper, "step", counted)
+    rep = replay(CASE, rec.trace)
+    assert steps == [0, 1, 2] and rep.student_steps == 3 and rep.object_z.shape == (3,)
+
+
+def test_finger_table_steps_count_each_step_a_pad_touches_the_table_whichever_is_listed_first(monkeypatch):
+    """Does the stepper count 1 per step in which either finger pad touches the table, with the pad listed first or
+    the table first, and nothing for a step in which only the object touches it (3 of these 5 steps)?"""
+    model, _ = scene(CASE)
+    ids = scene_ids(model)
+    table, (left, right), box = ids.table_geom, ids.finger_pad_geoms, ids.object_geom
+    frames = iter([[(left, table)], [(table, right)], [(box, table), (left, box)], [], [(table, left), (right, box)]])
+    data = SimpleNamespace(ncon=0, contact=SimpleNamespace(geom=np.zeros((0, 2), dtype=int)),
+                           xpos=np.zeros((model.nbody, 3)), actuator_force=np.zeros(model.nu))
+
+    def step(model, data):
+        data.contact.geom = np.array(next(frames), dtype=int).reshape(-1, 2)
+        data.ncon = len(data.contact.geom)
+
+    monkeypatch.setattr(mujoco, "mj_step", step)
+    stepper = replay_mod._Stepper(model, data)
+    for _ in range(5):
+        stepper.step()
+    assert stepper.touching == 3 and type(stepper.touching) is int
 
 
 # --- picks: names in messages ------------------------------------------------------------------------------
