@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import sys
+import warnings
 from types import SimpleNamespace
 
 import nbformat
@@ -668,8 +669,8 @@ def test_the_students_own_cells_get_ids_of_their_own_only_in_notebooks_with_ids(
     cell = _toy_cell("", "mine", grade_id="area_solution", solution=True)
     cell.source = ["x = 1\n", "y = 2\n"]  # as in a notebook's JSON
     first, second = (assembly._own_cell(cell, 3, taken, True) for _ in range(2))
-    assert (first["id"], second["id"], assembly._own_cell(cell, 4, taken, True)["id"]) == \
-        ("student-3-1", "student-3-2", "student-4")
+    assert (first["id"], second["id"]) == ("student-3-1", "student-3-2")  # checked before any free id is asked for
+    assert assembly._own_cell(cell, 4, taken, True)["id"] == "student-4"
     assert taken == {"student-3", "student-3-1", "student-3-2", "student-4"}
     assert first.source == "x = 1\ny = 2\n" and first.metadata == {} and first.outputs == []
     assert "id" not in assembly._own_cell(cell, 3, taken, False)
@@ -762,6 +763,21 @@ def test_global_reads_assigned_and_defined_names_are_exact():
                                   "if d:\n    def e():\n        pass\n") == {"a", "B", "c"}
     assert (assembly.global_reads("def (:"), assembly.assigned_names("def (:"), assembly.defined_names("def (:")) == \
         (None, None, frozenset())
+
+
+def test_a_warning_on_the_students_code_names_the_code_it_was_reading():
+    """When Python warns about a student's code while the grader reads it (an invalid escape sequence), does the
+    warning, as the grader's log shows it, name the code '<answer>' when its global reads are read and '<cell>' when
+    the names it binds are, at the line of the escape?"""
+    category = SyntaxWarning if sys.version_info >= (3, 12) else DeprecationWarning
+    code = 'import re\nDIGITS = re.compile("\\d+")\n'
+    for read, name, found in ((assembly.global_reads, "<answer>", set()),
+                              (assembly.assigned_names, "<cell>", {"re", "DIGITS"})):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            assert read(code) == found
+        assert [(w.category, w.filename, w.lineno, str(w.message)) for w in caught] == \
+            [(category, name, 2, "invalid escape sequence '\\d'")]
 
 
 def test_a_harness_line_passes_every_extra_name():

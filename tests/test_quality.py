@@ -644,6 +644,12 @@ def test_a_repeated_block_that_ends_the_answers_is_found():
     assert _duplicates("p = 1\nq = 2\np = 1\nq = 2\n", size=2) == (quality.Duplicate("cell_1", 3, 2, "cell_1", 1),)
 
 
+@pytest.mark.parametrize("size", [0, -1])
+def test_blocks_of_no_lines_repeat_nothing(size):
+    """Is no repeated block found when a block is to have no lines (size 0, or below), however the lines repeat?"""
+    assert _duplicates("p = 1\nq = 2\np = 1\nq = 2\n", size=size) == ()
+
+
 def test_cells_that_cannot_be_measured_are_each_listed_and_the_rest_measured():
     """Is each answer cell that cannot be measured listed with why, the oversized ones first, then those that do not
     parse in the release's order (a syntax error, an expression nested deeper than Python's parser goes), and are
@@ -667,6 +673,17 @@ def test_a_cell_of_200000_characters_is_measured_and_a_longer_one_not(length, me
     assert list(signals.unparsed) == ([] if measured else too_long)
     assert [(f.cell, f.code) for f in signals.findings] == ([("side_solution", "F401")] if measured else [])
     assert ("generate_side_grasp" in signals.written) is measured
+
+
+def test_a_finding_past_the_end_belongs_to_an_oversized_last_cell(monkeypatch):
+    """When the last answer cell is too long to measure (ruff sees it as a blank cell), is a finding ruff places past
+    the end of the one file (as its W391, too many newlines at end of file) put at that cell, by its grade id, on the
+    blank line that follows it?"""
+    finding = {"code": "W391", "location": {"row": 1_000_000}, "message": "Too many newlines at end of file"}
+    calls = _fake_ruff(monkeypatch, stdout=json.dumps([finding]))
+    signals = quality.measure(_answering(slip_solution=_padded("", 200_001)), TEMPLATE)
+    assert signals.findings == (quality.Finding("slip_solution", 2, "W391", "Too many newlines at end of file"),)
+    assert calls[0][2].endswith(_cell(REFERENCE, "side_solution").source + "\n\n\n\n")  # then the blank cell
 
 
 def test_ruff_checks_one_file_of_all_cells_with_the_rubrics_rules(monkeypatch):
