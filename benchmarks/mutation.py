@@ -591,6 +591,15 @@ def write_docs(results: dict, path: Path = DOCS) -> None:
     took = ", ".join(f"{lane} lane {seconds[lane] / 60:.0f} min" for lane in LANES if lane in seconds)
     head = [BEGIN, "", f"Measured on commit `{results['commit'][:10]}`, {results['jobs']} parallel mutants; "
             + (f"{took} (wall)." if took else "a run still in progress."), ""]
+    if results.get("runs"):
+        head = [BEGIN, "", f"Measured in {len(results['runs'])} runs, {results['jobs']} parallel mutants (a module's "
+                "results are from the last run that measured it):", ""]
+        for run in results["runs"]:
+            kind = "recheck" if "recheck" in run else "pass"
+            took = ", ".join(f"{lane} lane {run['run_s'][lane] / 60:.0f} min" for lane in LANES if lane in run["run_s"])
+            head.append(f"- {kind} on commit `{run['commit'][:10]}` ({took or 'no time recorded'}, wall): "
+                        + ", ".join(run["modules"]))
+        head.append("")
     sample = results.get("sample", 1)
     if sample > 1:
         in_sample = sum(-(-d["fast"]["mutants"] // sample) for d in results["modules"].values())  # upper bound

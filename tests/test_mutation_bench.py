@@ -152,12 +152,17 @@ def test_a_summary_is_read_again_with_mutants_judged_equivalent_since(mutation):
     assert results["modules"]["m"]["survivors"][0]["equivalent"] is None  # the input is left as it was
 
 
-def test_a_recheck_replaces_the_full_pass_for_the_modules_it_measured(mutation):
+def test_a_recheck_replaces_the_full_pass_for_the_modules_it_measured(mutation, tmp_path):
     """Does merging a full pass with a later recheck of one module take that module from the recheck, keep the others
-    from the full pass, and record both runs' commits and modules?"""
+    from the full pass, record both runs' commits and modules, and name both runs in the docs?"""
     full = _summary("c1", {"m": _module(["survived"], []), "n": _module(["killed"], [])})
     recheck = {**_summary("c2", {"m": _module(["killed"], [])}), "recheck": {"from": "s", "carried_kills": 0}}
     out = mutation.merged([full, recheck])
     assert out["modules"]["m"]["fast"]["killed"] == 1 and out["modules"]["n"]["fast"]["killed"] == 1
     assert [(r["commit"], r["modules"]) for r in out["runs"]] == [("c1", ["m", "n"]), ("c2", ["m"])]
     assert out["commit"] == "c2" and full["modules"]["m"]["fast"]["killed"] == 0
+    docs = tmp_path / "mutation.md"
+    docs.write_text(f"# M\n\n{mutation.BEGIN}\n{mutation.END}\n", encoding="utf-8")
+    mutation.write_docs(mutation.reclassified(out, {}), docs)
+    runs = "- pass on commit `c1` (fast lane 1 min, wall): m, n\n- recheck on commit `c2` (fast lane 1 min, wall): m\n"
+    assert runs in docs.read_text(encoding="utf-8")
