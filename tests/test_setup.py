@@ -12,6 +12,7 @@ import os
 import pwd
 import re
 import shutil
+import signal
 import subprocess
 import tempfile
 from pathlib import Path
@@ -56,11 +57,21 @@ def _user_with_home(folder: Path) -> tuple[str, Path]:
     return name, home
 
 
-def _as_user(user: str, argv: list[str], **kwargs) -> subprocess.CompletedProcess:
+def _as_user(user: str, argv: list[str], timeout: float, **kwargs) -> subprocess.CompletedProcess:
+    """Run ``argv`` as ``user`` in a session of its own; past ``timeout`` s the whole session is killed (a JupyterLab
+    or Chromium it started included) and subprocess.TimeoutExpired raised with what it printed."""
     entry = pwd.getpwnam(user)
     prefix = (["/usr/bin/setpriv", f"--reuid={entry.pw_uid}", f"--regid={entry.pw_gid}", "--clear-groups", "--"]
               if os.geteuid() == 0 else [])
-    return subprocess.run([*prefix, *argv], capture_output=True, text=True, **kwargs)
+    with subprocess.Popen([*prefix, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          start_new_session=True, **kwargs) as proc:
+        try:
+            out, err = proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            out, err = proc.communicate()
+            raise subprocess.TimeoutExpired(proc.args, timeout, out, err) from None
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
 @pytest.fixture(scope="module")
@@ -185,6 +196,7 @@ STUDENT_BROWSER_TESTS = [
 ]
 
 
+@pytest.mark.timeout(1800)  # above the inner run's own limit, so that a slow inner run reports what it printed
 def test_the_student_browser_tests_pass_for_an_ordinary_user(course, open_tmp):
     """Run by an ordinary user from the stock Python's .venv, do the student's browser tests (JupyterLab and
     Chromium started by that user: the solved notebook with its frames, the blank release) pass?"""
@@ -193,8 +205,13 @@ def test_the_student_browser_tests_pass_for_an_ordinary_user(course, open_tmp):
     name, home = _user_with_home(open_tmp)
     env = {"PATH": f"{copy / '.venv/bin'}:/usr/bin:/bin", "HOME": str(home), "MUJOCO_GL": "osmesa",
            "LANG": "C.UTF-8", "TMPDIR": str(open_tmp)}
-    proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           *STUDENT_BROWSER_TESTS], cwd=copy, env=env, timeout=1200)
+    try:
+        proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                               *STUDENT_BROWSER_TESTS], cwd=copy, env=env, timeout=1500)
+    except subprocess.TimeoutExpired as late:
+        printed = [(text.decode() if isinstance(text, bytes) else text or "") for text in (late.stdout, late.stderr)]
+        pytest.fail(f"the ordinary user's browser tests did not finish in 1500 s; they printed:\n{printed[0][-3000:]}"
+                    f"\n{printed[1][-2000:]}")
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     summary = proc.stdout.strip().splitlines()[-1]
     assert re.fullmatch(rf"=* ?{len(STUDENT_BROWSER_TESTS)} passed in .*", summary), summary  # none skipped or failed
