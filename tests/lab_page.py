@@ -8,6 +8,7 @@ notebook file because the tests turn JupyterLab's cell windowing off.
 from __future__ import annotations
 
 import re
+import time
 from dataclasses import dataclass
 
 from browser_support import wait_for
@@ -109,6 +110,10 @@ def select_cell(driver: WebDriver, index: int) -> None:
              what=f"cell {index} to become active")
 
 
+# s after a run command with no cell run, running or queued, before the command is sent once more
+RESEND_S = 60.0
+
+
 def run_and_wait(driver: WebDriver, menu: str, command: str, *, timeout: float) -> list[CellState]:
     """Run ``command`` from ``menu`` and wait until the run is over; return the cells' state then.
 
@@ -121,11 +126,17 @@ def run_and_wait(driver: WebDriver, menu: str, command: str, *, timeout: float) 
     before = max((c.count or 0) for c in start)
     last_code = max(i for i, c in enumerate(start) if c.code)
     menu_command(driver, menu, command)
+    sent = [time.monotonic()]
     seen: list[list[str]] = []
 
     def over() -> list[CellState] | None:
         now = cells(driver)
         ran = [i for i, c in enumerate(now) if c.code and (c.count or 0) > before]
+        if not ran and not any(c.running for c in now) and len(sent) == 1 and time.monotonic() - sent[0] > RESEND_S:
+            # nothing ran, runs or waits to run: the menu did not take the click (seen on a loaded machine); the
+            # command is sent once more, as a student would click again
+            menu_command(driver, menu, command)
+            sent.append(time.monotonic())
         done = (bool(ran) and not any(c.running for c in now) and kernel_status(driver) == "idle"
                 and (ran[-1] == last_code or now[ran[-1]].raised))
         prompts = [c.prompt for c in now]
