@@ -649,15 +649,15 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
             rerun = [n for n in rerun if n not in done]
         else:
             rechecked_before = []
+        kills = sum(r["status"] == "killed" for r in carried.values())
         if args.recheck:
-            kills = sum(r["status"] == "killed" for r in carried.values())
             print(f"recheck: {len(rerun)} mutants run again, {kills} kills and {len(carried) - kills} equivalent "
                   f"survivors carried over from {args.recheck}",
                   file=sys.stderr, flush=True)
         run_s["fast"] = run_fast(root, files, args.jobs, deselect, args.sample, rerun)
         rechecked = set(rerun or []) | set(carried) | set(rechecked_before)
     else:
-        carried, rechecked = {}, set()
+        carried, rechecked, kills = {}, set(), 0
     equivalent = load_equivalent()
     per_file = {f: meta_results(root, f) for f in files}
     in_sample = set(sampled(root, files, args.sample))
@@ -683,7 +683,6 @@ def measure(args: argparse.Namespace, work: Path) -> dict:
         deselect = deselect + [f"whole lane: {node}" for node in left_out]
     results = partial_results(chosen, per_file, diff_of, equivalent, whole, deselect, args, run_s, commit)
     if args.recheck:
-        kills = sum(r["status"] == "killed" for r in carried.values())
         results["recheck"] = {"from": str(args.recheck), "carried_kills": kills,
                               "carried_equivalent": len(carried) - kills}
     if args.survivors:
