@@ -10,7 +10,7 @@ PARALLEL ?= -n auto --dist loadfile --no-loadscope-reorder
 
 .PHONY: setup demo test test-fast release
 
-.setup-done: environment.txt pyproject.toml scripts/setup.sh
+.setup-done: environment.lock pyproject.toml scripts/setup.sh
 	./scripts/setup.sh
 
 setup: .setup-done

@@ -2,7 +2,8 @@
 # Install what the course needs on a fresh Debian or Ubuntu machine:
 #  1. system packages (OSMesa, bubblewrap, util-linux and mount for the sandbox's privilege drop,
 #     Chromium with its WebDriver for the browser tests, python3-venv), with sudo when not root;
-#  2. a virtual environment in .venv, made with python3 -m venv, holding environment.txt.
+#  2. a virtual environment in .venv, made with python3 -m venv, holding environment.lock (environment.txt with
+#     every version pinned and every file's hash checked; scripts/lock.sh makes it), then the course itself.
 # It works with a stock system Python that refuses pip install (PEP 668): nothing is installed into it.
 # PYTHON3 names the Python to make .venv with (default: python3 on PATH).
 set -euo pipefail
@@ -38,5 +39,9 @@ fi
 if [ ! -x .venv/bin/python ]; then
   "$PYTHON3" -m venv .venv
 fi
-.venv/bin/python -m pip install -q --disable-pip-version-check -r environment.txt
+.venv/bin/python -m pip install -q --disable-pip-version-check --require-hashes --no-deps -r environment.lock
+# the course (grasplab), editable, built by the setuptools of the lock
+.venv/bin/python -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
+.venv/bin/python -m pip check >/dev/null || { .venv/bin/python -m pip check >&2;
+  echo "setup: .venv does not hold what environment.lock promises; run scripts/lock.sh, then this again" >&2; exit 1; }
 touch .setup-done
