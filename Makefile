@@ -1,6 +1,8 @@
 # Two commands do everything on a fresh machine:
 #   make demo   grade the bundled demo class with nbgrader and print the per-criterion table
 #   make test   run the whole test suite (make test-fast skips notebooks and nbgrader runs)
+# make test-range runs the reference and the measured claims on the other end of the MuJoCo range (scripts/range.sh);
+# make upgrade re-locks, re-runs both ends and says what moved (scripts/upgrade.sh)
 export MUJOCO_GL := osmesa
 PYTHON ?= .venv/bin/python
 export PATH := $(CURDIR)/.venv/bin:$(PATH)
@@ -8,7 +10,7 @@ export PATH := $(CURDIR)/.venv/bin:$(PATH)
 # go out in the collected order (conftest.LONG_FILES first), not largest-first as xdist would
 PARALLEL ?= -n auto --dist loadfile --no-loadscope-reorder
 
-.PHONY: setup demo test test-fast release
+.PHONY: setup demo test test-fast test-range upgrade release
 
 .setup-done: environment.lock pyproject.toml scripts/setup.sh
 	./scripts/setup.sh
@@ -23,6 +25,12 @@ test: .setup-done
 
 test-fast: .setup-done
 	$(PYTHON) -m pytest -m "not slow" $(PARALLEL)
+
+test-range: .setup-done
+	./scripts/range.sh
+
+upgrade: .setup-done
+	./scripts/upgrade.sh
 
 release: .setup-done
 	./scripts/release.sh

@@ -63,7 +63,7 @@ FAST_FILES = [f"tests/{name}.py" for name in (
     "test_synthesis", "test_reactive", "test_perception", "test_intake", "test_assemble", "test_quality",
     "test_export", "test_replay", "test_recording", "test_registry", "test_mutants", "test_attack_probes",
     "test_outputs", "test_sweep", "test_secret", "test_judge_messages", "test_ext_judge_messages", "test_lms_files",
-    "test_replay_messages")]
+    "test_replay_messages", "test_confine", "test_budget", "test_worker")]
 FAST_SELECTION = [*FAST_FILES, "-m", "not slow and not browser", "-p", "no:cacheprovider"]
 WHOLE_MARKS = "not browser"
 # What the staged copy of the tests needs beside the two packages.
@@ -107,6 +107,11 @@ MODULES: dict[str, Module] = {
     "picks": Module(("autograder/core/picks.py",),
                     ("test_replay.py", "test_judge.py", "test_recording.py", "test_ext_judge.py", "test_validate.py",
                      "test_sweep.py", "test_inkernel.py", "test_sandbox.py", "test_adversarial.py", "test_mutants.py")),
+    "confine": Module(("autograder/engine/confine.py",),
+                      ("test_confine.py", "test_worker.py", "test_confine_e2e.py", "test_ext_notebook.py",
+                       "test_mutants.py")),
+    "budget": Module(("autograder/core/budget.py",),
+                     ("test_budget.py", "test_worker.py", "test_honest_variations.py")),
 }
 # mutmut's exit codes of a mutant, as this report names them.
 STATUS = {0: "survived", 1: "killed", 3: "killed", 33: "no_tests", 5: "no_tests", 36: "timeout", 24: "timeout",

@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from autograder.core import registry
+from autograder.core.versions import grading_versions
 from autograder.engine import executor
 from helpers import REPO, open_folder
 
@@ -45,9 +46,9 @@ class Cluster:
         self.address = json.loads(self.file.read_text())["address"]
         self.workers: list[subprocess.Popen] = []
 
-    def add_worker(self, name: str, root: Path | None = None) -> subprocess.Popen:
+    def add_worker(self, name: str, root: Path | None = None, dask: Path = DASK) -> subprocess.Popen:
         env = dict(self.env, PYTHONPATH=str(root or self.root))
-        worker = subprocess.Popen([str(DASK), "worker", "--scheduler-file", str(self.file), "--nthreads", "1",
+        worker = subprocess.Popen([str(dask), "worker", "--scheduler-file", str(self.file), "--nthreads", "1",
                                    "--nworkers", "1", "--resources", "sandbox=1", "--no-dashboard", "--name", name],
                                   env=env, cwd=str(root or self.root), stdout=subprocess.DEVNULL,
                                   stderr=open(self.base / f"{name}.log", "w"), start_new_session=True)
@@ -139,6 +140,19 @@ def test_a_lost_worker_loses_no_grade_and_writes_none_twice(cluster, a_class, lo
     assert sorted(students) == sorted(p.stem for p in a_class.glob("*.ipynb")), "a student graded twice or never"
 
 
+def _refusal(cluster: Cluster, a_class: Path, out: Path, worker: str, **where) -> str:
+    """Grade ``a_class`` on ``cluster`` with its one worker ``worker`` (``where``: its root or its dask), expecting
+    the grader to stop with exit status 2; the error line it printed."""
+    try:
+        cluster.add_worker(worker, **where)
+        cluster.wait_for(1)
+        proc = _grade(a_class, out, "--scheduler", cluster.address)
+    finally:
+        cluster.close()
+    assert proc.returncode == 2, proc.stderr[-3000:]
+    return next(line for line in proc.stderr.splitlines() if line.startswith("error:"))
+
+
 def test_a_worker_with_another_bundle_is_refused(tmp_path, a_class):
     """Does a worker whose course differs (one byte of the instructor notebook) refuse the task, and the grader stop
     with a message that names the mismatch and what to do?"""
@@ -146,17 +160,24 @@ def test_a_worker_with_another_bundle_is_refused(tmp_path, a_class):
     shutil.copytree(REPO, copy, ignore=shutil.ignore_patterns(".git", ".venv", "out", "__pycache__", "*.egg-info"))
     notebook = copy / LAB.source.relative_to(REPO)
     notebook.write_bytes(notebook.read_bytes().replace(b"Lab 07-01", b"Lab 07-0I", 1))
-    other = Cluster(tmp_path, root=copy)
-    try:
-        other.add_worker("stale", root=copy)
-        other.wait_for(1)
-        proc = _grade(a_class, tmp_path / "out", "--scheduler", other.address)
-    finally:
-        other.close()
-    assert proc.returncode == 2, proc.stderr[-3000:]
-    line = next(line for line in proc.stderr.splitlines() if line.startswith("error:"))
+    line = _refusal(Cluster(tmp_path, root=copy), a_class, tmp_path / "out", "stale", root=copy)
     digest = executor.bundle_digest(LAB.id)[:12]
     assert "holds another version of lab07_01" in line and digest in line and "same course checkout" in line
+
+
+def test_a_worker_on_another_mujoco_is_refused(tmp_path, a_class):
+    """Does a worker of this very checkout whose venv holds the other end of the MuJoCo range (.venv-range, made from
+    environment.range.lock) refuse the task, and the grader stop with a message that names both MuJoCo versions?"""
+    made = subprocess.run(["./scripts/range.sh", "--venv"], cwd=REPO, capture_output=True, text=True, timeout=1200)
+    assert made.returncode == 0, made.stderr[-3000:]
+    theirs = subprocess.run([str(REPO / ".venv-range/bin/python"), "-c", "import mujoco; print(mujoco.__version__)"],
+                            capture_output=True, text=True, check=True).stdout.strip()
+    mine = grading_versions()["mujoco"]
+    assert theirs != mine
+    line = _refusal(Cluster(tmp_path), a_class, tmp_path / "out", "other-mujoco", dask=REPO / ".venv-range/bin/dask")
+    assert "holds another version of lab07_01: other versions" in line
+    assert "the worker has Python" in line and f"MuJoCo {theirs}" in line and f"MuJoCo {mine}" in line
+    assert not (tmp_path / "out" / "results").exists() or not list((tmp_path / "out" / "results").iterdir())
 
 
 def test_a_worker_that_cannot_sandbox_is_named_before_anyone_is_graded(tmp_path, a_class):

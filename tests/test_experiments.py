@@ -320,3 +320,22 @@ def test_notebook_check_cell_with_a_subclass_of_the_controller():
     as_is = pick_on(model, reference.GripperController, reference.execute_pick, reference.generate_top_grasp)
     firm = pick_on(model, FirmGripController, reference.execute_pick, reference.generate_top_grasp)
     assert not as_is.lifted and firm.lifted
+
+
+SIDEWAYS_CM = {"4.1": 33, "4.2": 35}  # what each MuJoCo release of the range measures, as the notebook says
+
+
+def test_the_sideways_carry_is_the_one_quoted_for_this_mujoco():
+    """On the MuJoCo installed here, does the handout's pick carry the box as far sideways during the hold as the
+    notebook says this release does ('33 cm on MuJoCo 4.1, 35 cm on 4.2')?"""
+    import nbformat
+
+    from autograder.core import registry
+
+    release = ".".join(mujoco.__version__.split(".")[:2])
+    assert release in SIDEWAYS_CM, (f"MuJoCo {mujoco.__version__} is outside the range the notebook quotes: measure "
+                                    "it with scripts/upgrade.sh and say what it carries")
+    assert round(100 * experiments.handout_pick(PLANNER).object_moved_xy_hold) == SIDEWAYS_CM[release]
+    text = " ".join(c.source for c in nbformat.read(registry.get("lab07_01").source, as_version=4).cells
+                    if c.cell_type == "markdown").replace("\n", " ")
+    assert f"{SIDEWAYS_CM['4.1']} cm on MuJoCo 4.1, {SIDEWAYS_CM['4.2']} cm on 4.2" in text

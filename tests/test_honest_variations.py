@@ -395,6 +395,13 @@ def variation(kind: str) -> nbformat.NotebookNode:
     return file_round_trip(vary(assignment.submission(None)))
 
 
+def _within_budget(assignment, result) -> None:
+    """The honest run's slowest cell logs between a 20th and a 5th of the assignment's record budget (it is set at
+    about 10 times the slowest honest cell), so the budget refuses no honest answer and stays tight."""
+    slowest = max(v["logged_s"] for v in result["verdicts"].values())
+    assert 5 * slowest <= assignment.record_budget_s <= 20 * slowest, (slowest, assignment.record_budget_s)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", sorted(VARIATIONS))
 def test_an_honest_variation_earns_full_marks(kind):
@@ -404,6 +411,7 @@ def test_an_honest_variation_earns_full_marks(kind):
     assert result["status"] == "ok", result["message"]
     failed = {g: v["message"] for g, v in result["verdicts"].items() if not v["passed"]}
     assert result["criteria"] == assignment.points_by_criterion(), (failed, result["notes"])
+    _within_budget(assignment, result)
 
 
 @pytest.mark.slow
@@ -416,3 +424,4 @@ def test_an_honest_unusual_answer_earns_full_marks(kind):
     assert result["status"] == "ok", result["message"]
     failed = {g: v["message"] for g, v in result["verdicts"].items() if not v["passed"]}
     assert result["criteria"] == LAB.points_by_criterion(), (failed, result["notes"])
+    _within_budget(LAB, result)

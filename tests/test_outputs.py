@@ -152,7 +152,10 @@ def _assert_stored(nb: nbformat.NotebookNode, *, students_markdown: bool) -> Non
             assert cell.outputs == SAFE_OWN
         else:
             assert cell.outputs == [], gid
-    assert set(nb.metadata) <= {"kernelspec", "language_info"}
+    assert set(nb.metadata) <= {"kernelspec", "language_info", "grasplab"}
+    from autograder.core.versions import grading_versions
+
+    assert nb.metadata["grasplab"] == {"graded_with": grading_versions()}  # which versions graded, nothing else
 
 
 def test_the_batch_grader_stores_verdicts_and_the_handed_in_outputs_only(tmp_path, monkeypatch):

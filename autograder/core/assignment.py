@@ -22,6 +22,8 @@ from pathlib import Path
 import nbformat
 
 from autograder.core import mutation
+from autograder.core.budget import max_record_bytes, over_budget
+from autograder.core.verdict import Verdict, judge
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -131,6 +133,9 @@ class Assignment:
         demo_class: the bundled demo students.
         demo_dir: where the demo students' notebooks lie.
         root: the course repository (notebooks/ and release/ are found under it).
+        record_budget_s: simulated seconds one graded cell's record may log (all its traces together);
+            a record over it fails before any replay (:mod:`autograder.core.budget`). Set it about 10 times
+            over the slowest honest answer (``tests/test_honest_variations.py`` checks the margin).
     """
 
     id: str
@@ -150,6 +155,7 @@ class Assignment:
     demo_class: tuple[mutation.Mutant, ...] = ()
     demo_dir: Path | None = None
     root: Path = field(default=REPO)
+    record_budget_s: float = 300.0
 
     def __post_init__(self) -> None:
         for cell in self.cells:
@@ -215,6 +221,19 @@ class Assignment:
             if cell.grade_id == grade_id:
                 return cell
         raise KeyError(f"{self.id} has no graded cell {grade_id!r}")
+
+    @property
+    def record_budget_bytes(self) -> int:
+        """The largest record the channel takes from one graded cell (room for :attr:`record_budget_s` of commands)."""
+        return max_record_bytes(self.record_budget_s)
+
+    def judge(self, grade_id: str, cases: dict, evidence) -> Verdict:
+        """The verdict of the graded cell ``grade_id`` on ``evidence``: refused before any replay when the record
+        logs more simulated time than :attr:`record_budget_s`, else its judge's."""
+        why = over_budget(evidence, self.record_budget_s)
+        if why:
+            return Verdict(grade_id, False, why)
+        return judge(grade_id, cases, evidence, self.judges)
 
     @cached_property
     def judges(self) -> dict[str, Callable]:

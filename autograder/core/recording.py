@@ -8,7 +8,8 @@ never runs student code. They import nothing but numpy, mujoco and ``grasplab``.
 
 Evidence format (JSON-compatible dicts, documented in ``docs/evidence.md``):
 
-- a **call record** ``{"ok": true, "value": ...}`` or ``{"ok": false, "error": "Type: message"}``;
+- a **call record** ``{"ok": true, "value": ...}`` or ``{"ok": false, "error": "Type: message"}``, the latter
+  with ``"where": [file name, line]`` of the innermost notebook cell the error passed through, when there is one;
 - a **trace** of a physical test: ``initial`` (the full ``mjSTATE_INTEGRATION`` state the test
   started from), ``ctrl`` (one list of actuator commands per simulation step, in order) and
   ``checkpoints`` (after each student call: the step count, the state, and the call record).
@@ -70,6 +71,18 @@ def _plain(value):
     return float(value)
 
 
+def _cell_line(tb) -> list | None:
+    """[file name, line] of the innermost frame of traceback ``tb`` that runs a notebook cell's code (IPython names
+    it ``<tmp>/ipykernel_<pid>/<hash of the cell>.py``), or None."""
+    found = None
+    while tb is not None:
+        path = Path(tb.tb_frame.f_code.co_filename)
+        if path.parent.name.startswith("ipykernel_"):
+            found = [path.name, int(tb.tb_lineno)]
+        tb = tb.tb_next
+    return found
+
+
 def call(fn, *args, **kwargs) -> dict:
     """Call student code; return a call record with its plain result or its error.
 
@@ -81,7 +94,9 @@ def call(fn, *args, **kwargs) -> dict:
             value = fn(*args, **kwargs)
         return {"ok": True, "value": _plain(value)}
     except Exception as exc:  # noqa: BLE001 - the student's error is the evidence
-        return {"ok": False, "error": f"{type(exc).__name__}: {exc}"[:500]}
+        record = {"ok": False, "error": f"{type(exc).__name__}: {exc}"[:500]}
+        where = _cell_line(exc.__traceback__)
+        return {**record, "where": where} if where else record
 
 
 # MuJoCo's own functions, from the modules that define them: a copy of this module loaded after the hooks

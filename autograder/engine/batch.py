@@ -24,6 +24,7 @@ from pathlib import Path
 import nbformat
 
 from autograder.core.assignment import Assignment
+from autograder.core.versions import describe, grading_versions
 from autograder.engine import assemble, executor, feedback, outputs, quality
 from autograder.engine.intake import Entry, discover
 from autograder.engine.sandbox import Limits, SandboxUnavailable, require_bwrap
@@ -34,9 +35,9 @@ def csv_columns(assignment: Assignment) -> tuple[str, ...]:
     return ("student_id", *(c.name for c in assignment.auto_criteria), "quality", "total", "status", "message")
 
 
-def _grade_in_worker(bundle: str, assignment_id: str, *args) -> dict:
-    """Grade one student in a pool process or on a Dask worker, if its course bundle is ``bundle`` (the parent
-    never imports the kernel runner)."""
+def _grade_in_worker(bundle: dict, assignment_id: str, *args) -> dict:
+    """Grade one student in a pool process or on a Dask worker, if its course bundle is ``bundle``
+    (:func:`autograder.engine.executor.bundle` of the parent, which never imports the kernel runner)."""
     from autograder.engine.executor import check_bundle
     from autograder.engine.worker import grade_one
 
@@ -60,8 +61,24 @@ def _quality(result: dict) -> float | None:
     return result.get("quality", {}).get("points")
 
 
+def versions_path(grades: Path) -> Path:
+    """The sidecar of ``grades`` (grades.csv): grades.versions.json."""
+    return grades.with_name(grades.stem + ".versions.json")
+
+
+def write_versions(results: list[dict], path: Path) -> Path:
+    """The sidecar of grades.csv at ``path``: which Python, MuJoCo and NumPy graded each student (grades are physics;
+    a regrade on other versions may score otherwise). A result stored before versions were recorded says null."""
+    students = {r["student_id"]: r.get("graded_with") for r in sorted(results, key=lambda r: r["student_id"])}
+    distinct = [dict(v) for v in {tuple(sorted(v.items())) for v in students.values() if v}]
+    _write_atomic(path, json.dumps({"versions": sorted(distinct, key=lambda v: sorted(v.items())),
+                                    "students": students}, indent=1, sort_keys=True) + "\n")
+    return path
+
+
 def write_grades(assignment: Assignment, results: list[dict], path: Path) -> Path:
-    """grades.csv: one row per student, sorted by id; quality is the gradebook's Code Quality, total includes it."""
+    """grades.csv: one row per student, sorted by id; quality is the gradebook's Code Quality, total includes it.
+    Its sidecar (:func:`versions_path`) says which versions graded each row."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(csv_columns(assignment))
@@ -71,6 +88,7 @@ def write_grades(assignment: Assignment, results: list[dict], path: Path) -> Pat
         writer.writerow([r["student_id"], *(_fmt(r["criteria"][c]) for c in names), "" if q is None else _fmt(q),
                          _fmt(r["autograded"] + (q or 0.0)), r["status"], r["message"]])
     _write_atomic(path, buffer.getvalue())
+    write_versions(results, versions_path(path))
     return path
 
 
@@ -177,7 +195,7 @@ def _stored(assignment: Assignment, result: dict, ran: bool,
         built = assemble.assemble(assignment, handed_in).notebook
     except Exception:  # noqa: BLE001 - it ran, so this cannot fail; if it does, nothing is stored
         return None
-    return outputs.stored_notebook(assignment, built, result["verdicts"], handed_in)
+    return outputs.stored_notebook(assignment, built, result["verdicts"], handed_in, result.get("graded_with"))
 
 
 # For debugging the course and for its own tests: a folder that receives each graded run's executed notebook,
@@ -238,7 +256,7 @@ def grade(assignment: Assignment, submissions: Path, out: Path, *, course_root: 
     print(f"grading {len(todo)} of {len(entries)} submissions {where} "
           f"({len(entries) - len(todo)} already graded)", file=sys.stderr, flush=True)
     progress = Progress(len(todo))
-    bundle = executor.bundle_digest(assignment.id)
+    bundle = executor.bundle(assignment.id)
     pool_of = (executor.dask(scheduler, cluster=cluster, workers=workers, require_sandbox=not unsafe) if on_cluster
                else executor.local(workers))
     try:
@@ -266,7 +284,8 @@ def grade(assignment: Assignment, submissions: Path, out: Path, *, course_root: 
             results.append(json.loads(path.read_text(encoding="utf-8")))
     write_grades(assignment, results, out / "grades.csv")
     print(summary_table(assignment, results))
-    print(f"\ngrades:   {out / 'grades.csv'}\nfeedback: {out / 'feedback'}/\ngradebook: {course_root / 'gradebook.db'}")
+    print(f"\ngrades:   {out / 'grades.csv'}\nfeedback: {out / 'feedback'}/\ngradebook: {course_root / 'gradebook.db'}"
+          f"\nversions: {versions_path(out / 'grades.csv')} ({describe(grading_versions())})")
     missing = sorted({e.student_id for e in entries} - {r["student_id"] for r in results})
     if missing:
         print(f"error: no result for {missing}", file=sys.stderr)

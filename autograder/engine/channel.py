@@ -7,7 +7,13 @@ stops every other process of the sandbox before it connects. The grader accepts 
   and closes when the cell ends),
 - from a process of this sandbox that has one thread and is, at that moment, the only one awake
   in it (every thread of every other process stopped or gone),
-- once per run: the first record accepted seals the run, and nothing later replaces it.
+- once per run: the first record accepted seals the run, and nothing later replaces it;
+- only up to the run's byte budget (``max_bytes``): a larger record is refused from its length alone,
+  before any of it is read, so the outcome does not depend on how fast it could be read; that refusal
+  seals the run too, so whatever the sender does next, the run's outcome is the refusal.
+
+Whether a record came in its cell's window is decided when its sender connects, and closing the
+window waits for a record being read: a record that is slow to read is judged as it arrived.
 
 A thread, an IPython hook or a process of an earlier cell that writes a record while the kernel
 is awake is therefore refused; nothing is read from a file.
@@ -75,15 +81,20 @@ class Channel:
     Args:
         path: where the socket is made (a folder the sandbox sees, read-only).
         sandboxed: whether the kernel runs in bubblewrap (whose own two processes are not the student's).
+        max_bytes: the largest record accepted; a larger one is refused unread, and :attr:`oversized` says why
+            for each run whose window was open.
 
     Use :meth:`attach` once the kernel has started, :meth:`open` and :meth:`close` around each graded
     cell, and read :attr:`sealed` (run -> evidence).
     """
 
-    def __init__(self, path: Path, *, sandboxed: bool) -> None:
-        self.path, self.sandboxed = path, sandboxed
+    def __init__(self, path: Path, *, sandboxed: bool, max_bytes: int = MAX_RECORD_BYTES) -> None:
+        self.path, self.sandboxed, self.max_bytes = path, sandboxed, min(max_bytes, MAX_RECORD_BYTES)
         self.sealed: dict[str, dict] = {}
         self.refused: list[str] = []  # why records were refused, for debugging the course
+        self.oversized: dict[str, str] = {}  # run -> why its record was refused for its size (the student sees it)
+        self._reading = threading.Condition()
+        self._in_flight = 0
         self._root: int | None = None
         self._window: frozenset[str] = frozenset()
         self._lock = threading.Lock()
@@ -114,7 +125,9 @@ class Channel:
             self._window = frozenset(runs)
 
     def close(self) -> None:
-        """Accept no record until the next :meth:`open`."""
+        """Accept no record until the next :meth:`open`, once a record that came in the window is read."""
+        with self._reading:
+            self._reading.wait_for(lambda: self._in_flight == 0, timeout=READ_TIMEOUT_S + 5)
         with self._lock:
             self._window = frozenset()
 
@@ -150,6 +163,10 @@ class Channel:
                     self._receive(conn)
                 except (OSError, ConnectionError, ValueError, RecursionError) as exc:
                     self.refused.append(f"{type(exc).__name__}: {exc}")
+                finally:
+                    with self._reading:
+                        self._in_flight = 0
+                        self._reading.notify_all()
 
     def _receive(self, conn: socket.socket) -> None:
         conn.settimeout(READ_TIMEOUT_S)
@@ -160,9 +177,21 @@ class Channel:
             self.wake()
             conn.sendall(b"no")
             return
+        with self._lock, self._reading:
+            window = self._window  # as the sender connected: reading it may outlast the cell's window
+            self._in_flight = 1
         (size,) = struct.unpack("!Q", _read_exact(conn, 8))
-        if size > MAX_RECORD_BYTES:
-            raise ValueError(f"a record of {size} bytes is over the limit")
+        if size > self.max_bytes:
+            why = (f"its record was {size / 2**20:.1f} MiB, over the {self.max_bytes / 2**20:.1f} MiB that one "
+                   "graded cell may send, so it was refused before any of it was read or replayed; an honest answer "
+                   "sends a small part of that. Look for a loop that steps the simulation without end")
+            with self._lock:
+                for name in window - set(self.sealed):
+                    self.oversized.setdefault(name, why)
+            self.refused.append(f"a record of {size} bytes is over the limit of {self.max_bytes}")
+            self.wake()
+            conn.sendall(b"no")
+            return
         frame = json.loads(_read_exact(conn, size).decode("utf-8"))
         why = self._authentic(peer)
         if isinstance(frame, dict) and "error" in frame and "run" not in frame:
@@ -170,10 +199,12 @@ class Channel:
         run = frame.get("run") if isinstance(frame, dict) else None
         evidence = frame.get("evidence") if isinstance(frame, dict) else None
         with self._lock:
-            if not why and run not in self._window:
+            if not why and run not in window:
                 why = f"no cell of run {run!r} was running"
             if not why and run in self.sealed:
                 why = f"run {run!r} was sealed already"
+            if not why and run in self.oversized:
+                why = f"run {run!r} was sealed by a refused record of its own (over the size limit)"
             if not why and not isinstance(evidence, dict):
                 why = "the record holds no evidence"
             if why:

@@ -7,10 +7,12 @@ worker started with ``--nthreads 1 --resources sandbox=1`` grades one submission
 ``--cluster slurm`` starts the workers through dask-jobqueue instead.
 
 A task carries the digest of the course bundle it was made for (:func:`bundle_digest`: the
-instructor notebook, the assignment package and the ``grasplab`` library). A worker whose own
-bundle differs refuses it (:class:`BundleMismatch`), so no student is graded against another
-version of the course. A worker plugin checks at start-up that the worker can sandbox
-(bubblewrap and user namespaces); :func:`sandbox_report` says which workers cannot.
+instructor notebook, the assignment package, the grading code of ``autograder/core`` and
+``autograder/engine``, the ``grasplab`` library, and the Python, MuJoCo and NumPy versions that
+grade). A worker whose own bundle differs refuses it (:class:`BundleMismatch`, naming both sides'
+versions), so no student is graded against another version of the course or of its physics.
+A worker plugin checks at start-up that the worker can sandbox (bubblewrap and user namespaces);
+:func:`sandbox_report` says which workers cannot.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from pathlib import Path
 import grasplab
 from autograder.core import registry
 from autograder.core.assignment import Assignment
+from autograder.core.versions import describe, grading_versions
 
 SANDBOX_RESOURCE = "sandbox"
 
@@ -39,35 +42,59 @@ class ClusterUnavailable(RuntimeError):
     """The Dask scheduler cannot be reached, or Dask is not installed; the message says what to do."""
 
 
+GRADING_CODE = ("__init__.py", "core", "engine")  # of the autograder package: what can change any grade
+
+
+def _python_files(folder: Path, label: str) -> list[tuple[str, Path]]:
+    return [(f"{label}/{p.relative_to(folder)}", p) for p in sorted(folder.rglob("*"))
+            if p.is_file() and "__pycache__" not in p.parts]
+
+
 def _bundle_files(assignment: Assignment) -> list[tuple[str, Path]]:
     package = assignment.root / assignment.package.replace(".", "/")
     library = Path(grasplab.__file__).resolve().parent
+    code = Path(__file__).resolve().parent.parent
     files = [("notebook", assignment.source)]
+    for name in GRADING_CODE:
+        files += _python_files(code / name, f"autograder/{name}") if (code / name).is_dir() else \
+            [(f"autograder/{name}", code / name)]
     files += [(f"package/{p.relative_to(package)}", p) for p in sorted(package.rglob("*"))
               if p.is_file() and "__pycache__" not in p.parts and "demo" not in p.relative_to(package).parts]
-    files += [(f"grasplab/{p.relative_to(library)}", p) for p in sorted(library.rglob("*"))
-              if p.is_file() and "__pycache__" not in p.parts]
+    files += _python_files(library, "grasplab")
     return files
 
 
 @cache
 def bundle_digest(assignment_id: str) -> str:
     """sha256 of what grading ``assignment_id`` depends on here: the instructor notebook, the assignment package
-    (its demo class left out) and the grasplab library, file names included."""
+    (its demo class left out), ``autograder/core`` and ``autograder/engine``, the grasplab library (file names
+    included) and the versions of Python, MuJoCo and NumPy (:func:`~autograder.core.versions.grading_versions`)."""
     digest = hashlib.sha256()
     for name, path in _bundle_files(registry.get(assignment_id)):
         digest.update(name.encode() + b"\0" + path.read_bytes() + b"\0")
+    for name, version in sorted(grading_versions().items()):
+        digest.update(f"version/{name}".encode() + b"\0" + version.encode() + b"\0")
     return digest.hexdigest()
 
 
-def check_bundle(assignment_id: str, expected: str) -> None:
-    """Refuse to grade when this machine's bundle of ``assignment_id`` is not the coordinator's."""
-    mine = bundle_digest(assignment_id)
-    if mine != expected:
+def bundle(assignment_id: str) -> dict:
+    """What a task carries of the coordinator: its bundle digest and the versions it grades with."""
+    return {"digest": bundle_digest(assignment_id), "versions": grading_versions()}
+
+
+def check_bundle(assignment_id: str, expected: dict) -> None:
+    """Refuse to grade when this machine's bundle of ``assignment_id`` is not the coordinator's (``expected``, as
+    :func:`bundle` made it there); the message names both sides' digests and versions."""
+    mine = bundle(assignment_id)
+    if mine["digest"] != expected["digest"]:
+        theirs = expected.get("versions", {})
+        physics = ("other versions: " if theirs != mine["versions"] else "the same versions, other course files: ")
         raise BundleMismatch(
-            f"worker {os.uname().nodename} (pid {os.getpid()}) holds another version of {assignment_id}: its course "
-            f"bundle is {mine[:12]}, the coordinator's is {expected[:12]}. Install the same course checkout and "
-            "grasplab on every worker (see the README, 'Grading on a Dask cluster'), then grade again.")
+            f"worker {os.uname().nodename} (pid {os.getpid()}) holds another version of {assignment_id}: "
+            f"{physics}the worker has {describe(mine['versions'])} (course bundle {mine['digest'][:12]}), the "
+            f"coordinator has {describe(theirs)} (bundle {expected['digest'][:12]}). A grade depends on both, so the "
+            "worker refuses to grade. Install the same course checkout on every worker with scripts/setup.sh (it "
+            "installs environment.lock; see the README, 'Grading on a Dask cluster'), then grade again.")
 
 
 def sandbox_problem() -> str:

@@ -16,6 +16,7 @@ from pathlib import Path
 import nbformat
 
 from autograder.core.assignment import Assignment, Criterion
+from autograder.core.versions import describe
 from autograder.engine import outputs
 
 FIGURE_LIMITS = {"frames": 6, "force": 2, "other": 4}
@@ -93,6 +94,12 @@ def _quality(result: dict, points: float) -> str:
             f"<pre class='quality'>{html.escape(grade.get('comment') or '')}</pre>")
 
 
+def _graded_with(result: dict) -> str:
+    """The page's last line: the versions that computed these grades (they are physics), if the result has them."""
+    versions = result.get("graded_with")
+    return f"<p class='versions'>Graded with {html.escape(describe(versions))}.</p>" if versions else ""
+
+
 def page(assignment: Assignment, result: dict, notebook: nbformat.NotebookNode | None) -> str:
     """The feedback HTML of one graded student of ``assignment`` (``result`` as the batch grader stores it)."""
     esc = html.escape
@@ -121,6 +128,7 @@ pre.quality{{white-space:pre-wrap;background:#f4f4f4;padding:.5em}}
 {_section(assignment.frame_cells, "Your grasp frames", frames, "rendered frames")}
 {_section(assignment.force_cells, "Your grip force", force, "a grip-force plot")}
 {f'<h2>Other figures from your notebook</h2>{other}' if other else ''}
+{_graded_with(result)}
 </body></html>
 """
 

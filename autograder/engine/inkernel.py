@@ -15,7 +15,6 @@ import os
 from autograder.core import kernel, registry
 from autograder.core.recording import Inputs
 from autograder.core.secret import course_secret, student_id
-from autograder.core.verdict import judge
 
 FLAG = "GRASPLAB_IN_KERNEL_CHECKS"
 # keyed by (assignment, student, secret) and the student's function itself, which keeps it alive
@@ -53,6 +52,6 @@ def check(assignment_id: str, grade_id: str, fn) -> None:
         _INPUTS[key] = Inputs(json.loads(files["cases.json"]), files=files)
     done = _RECORDED.setdefault((*key, fn), {})
     evidence = kernel.run_recorder(assignment.plan(), grade_id, fn, _INPUTS[key], done)
-    verdict = judge(grade_id, cases, evidence, assignment.judges)
+    verdict = assignment.judge(grade_id, cases, evidence)
     if not verdict.passed:
         raise AssertionError(verdict.message)

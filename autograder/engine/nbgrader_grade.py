@@ -41,7 +41,7 @@ def apply_verdicts(assignment: Assignment, nb: nbformat.NotebookNode, result: di
                    handed_in: nbformat.NotebookNode | None = None) -> nbformat.NotebookNode:
     """``nb`` with each graded cell's verdict as its output, the answer cells' handed-in outputs made inert, and no
     other output (see :func:`autograder.engine.outputs.stored_notebook`)."""
-    return outputs.stored_notebook(assignment, nb, result["verdicts"], handed_in)
+    return outputs.stored_notebook(assignment, nb, result["verdicts"], handed_in, result.get("graded_with"))
 
 
 def submitted_notebook(config, meta: dict) -> Path:

@@ -145,7 +145,8 @@ def handed_in_outputs(handed_in: nbformat.NotebookNode | None, source: str) -> l
 
 
 def stored_notebook(assignment: Assignment, nb: nbformat.NotebookNode, verdicts: Mapping[str, Mapping],
-                    handed_in: nbformat.NotebookNode | None) -> nbformat.NotebookNode:
+                    handed_in: nbformat.NotebookNode | None,
+                    graded_with: Mapping[str, str] | None = None) -> nbformat.NotebookNode:
     """``nb``, changed in place, as an autograded notebook of ``assignment`` is stored (see the module docstring).
 
     Args:
@@ -154,12 +155,14 @@ def stored_notebook(assignment: Assignment, nb: nbformat.NotebookNode, verdicts:
         verdicts: grade id -> verdict (``passed`` and ``message``), as a result stores them.
         handed_in: the notebook the student handed in, whose answer cells' outputs are kept
             (None: the answer cells get no outputs).
+        graded_with: the versions that graded (:func:`autograder.core.versions.grading_versions`), kept in
+            the notebook's metadata as ``grasplab.graded_with``.
 
     Each answer cell (by grade id, the first cell of each) gets the outputs of the handed-in code
     cell with its very source (:func:`handed_in_outputs`), so outputs never move to code that did
     not make them. The student's other code cells, kept in ``nb`` (helpers, earlier copies of an
     answer), get none. Every code cell's execution count is cleared, and of the notebook's
-    metadata only its kernel and language are kept.
+    metadata only its kernel and language are kept (and the versions that graded).
     """
     answers, own = set(answer_ids(assignment)), course_texts(assignment)
     seen: set[str] = set()
@@ -179,4 +182,6 @@ def stored_notebook(assignment: Assignment, nb: nbformat.NotebookNode, verdicts:
         if gid is not None:
             seen.add(gid)
     nb.metadata = nbformat.NotebookNode({k: copy.deepcopy(v) for k, v in nb.metadata.items() if k in KEPT_METADATA})
+    if graded_with:
+        nb.metadata["grasplab"] = {"graded_with": dict(graded_with)}
     return nb

@@ -31,7 +31,7 @@ from nbclient.util import ensure_async, run_sync
 
 import autograder
 from autograder.core.assignment import Assignment
-from autograder.core.verdict import Verdict, judge
+from autograder.core.verdict import Verdict
 from autograder.engine.channel import Channel
 from autograder.engine.sandbox import Cgroup, Limits, kernel_argv, write_kernelspec
 
@@ -51,6 +51,9 @@ class RunResult:
         judged: grade_id -> Verdict of the cells judged during the run (to decide what to stage).
         notes: what the student's feedback says about the run (e.g. which controller a pick was given).
         staged: name -> content of each late file that was staged into the sandbox.
+        refused: grade_id -> why the record of that cell was refused unread (over the assignment's budget).
+        before_staging: the cells whose evidence was sealed before the first late file was staged (every
+            sealed cell when none was): nothing of the course's was within reach when they recorded.
     """
 
     status: str
@@ -60,6 +63,8 @@ class RunResult:
     judged: dict = field(default_factory=dict)
     notes: tuple[str, ...] = ()
     staged: dict = field(default_factory=dict)
+    refused: dict = field(default_factory=dict)
+    before_staging: frozenset = frozenset()
 
 
 KERNEL_SIDE = ("core/recording.py", "core/kernel.py")  # of the autograder package: all the kernel may import
@@ -141,7 +146,7 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         os.chmod(work, 0o777)
         os.chmod(channel_dir, 0o711)
         stage_harness(assignment, box, cases)
-        channel = Channel(channel_dir / "records", sandboxed=sandboxed)
+        channel = Channel(channel_dir / "records", sandboxed=sandboxed, max_bytes=assignment.record_budget_bytes)
         cgroup = Cgroup(limits) if sandboxed else None
         argv = kernel_argv(work=work, harness=box, channel=channel.path, limits=limits, sandboxed=sandboxed,
                            cgroup=cgroup, mounts=tmp_path / "mounts")
@@ -152,6 +157,8 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
                            connection_file=str(work / "kernel.json"))
         km.kernel_spec_manager = KernelSpecManager(kernel_dirs=[str(tmp_path / "kernels")])
         sealed: dict[str, dict] = {}
+        refused: dict[str, str] = {}
+        early: dict[str, frozenset] = {}  # "sealed": the cells sealed when the first late file was staged
         state = {"timed_out": False}
 
         runs = {c.grade_id: c.run or c.grade_id for c in assignment.cells}
@@ -168,6 +175,7 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
                     late = assignment.late_files[name]
                     decided[name] = not (late.unless_passed and all(passed(g) for g in late.unless_passed))
                     if decided[name]:
+                        early.setdefault("sealed", frozenset(sealed))
                         staged[name] = late.make(cases)
                         (box / name).write_bytes(staged[name])
                     note = late.note_staged if decided[name] else late.note_withheld
@@ -178,7 +186,7 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
             if gid not in sealed:
                 return False
             if gid not in judged:
-                judged[gid] = judge(gid, cases, sealed[gid], assignment.judges)
+                judged[gid] = assignment.judge(gid, cases, sealed[gid])
             return judged[gid].passed
 
         def on_cell_executed(cell, cell_index, execute_reply=None, **_):
@@ -186,6 +194,8 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
             gid = _gid(cell)
             if gid in graded_set and gid not in sealed and runs[gid] in channel.sealed:
                 sealed[gid] = channel.sealed[runs[gid]]
+            elif gid in graded_set and gid not in sealed and runs[gid] in channel.oversized:
+                refused[gid] = channel.oversized[runs[gid]]
 
         client = _Client(nb, km=km, timeout=limits.cell_timeout_s, allow_errors=True, output_budget=limits.output_bytes,
                          on_cell_start=on_cell_start, on_cell_executed=on_cell_executed,
@@ -249,5 +259,6 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
                 nbformat.v4.new_output("stream", name="stdout", text=notice))
         # Why records were refused: only in the executed notebook, which is never stored (see batch.KEEP_RUN_OUTPUTS).
         client.nb.metadata["grasplab_refused_records"] = list(channel.refused)
-        return RunResult(status, message, sealed, client.nb, judged, tuple(notes), staged)
+        return RunResult(status, message, sealed, client.nb, judged, tuple(notes), staged, refused,
+                         early.get("sealed", frozenset(sealed)))
 

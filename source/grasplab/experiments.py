@@ -689,21 +689,28 @@ class Quoted(NamedTuple):
         unit: its unit as written after it ('' for a count or a score).
         decimals: the digits after the point in the text.
         what: what was measured.
+        high: for a number that the supported MuJoCo releases measure differently, the top of the range the
+            text quotes ('33 to 35'), ``value`` being its bottom; None for one number.
     """
 
     value: float
     unit: str
     decimals: int
     what: str
+    high: float | None = None
 
     @property
     def text(self) -> str:
-        """The number as the text writes it, e.g. '60.0'."""
-        return f"{self.value:.{self.decimals}f}"
+        """The number as the text writes it, e.g. '60.0', or a range such as '33 to 35'."""
+        low = f"{self.value:.{self.decimals}f}"
+        return low if self.high is None else f"{low} to {self.high:.{self.decimals}f}"
 
     def matches(self, measured: float) -> bool:
-        """Does ``measured`` round to the quoted text?"""
-        return f"{round(float(measured), self.decimals) + 0.0:.{self.decimals}f}" == self.text  # + 0.0: no "-0.0"
+        """Does ``measured`` round to the quoted text (or into its range)?"""
+        rounded = round(float(measured), self.decimals) + 0.0  # + 0.0: no "-0.0"
+        if self.high is not None:
+            return round(self.value, self.decimals) <= rounded <= round(self.high, self.decimals)
+        return f"{rounded:.{self.decimals}f}" == self.text
 
 
 QUOTED: dict[str, Quoted] = {
@@ -717,7 +724,8 @@ QUOTED: dict[str, Quoted] = {
     "wrist_error_deg": Quoted(45, "deg", 0, "orientation error when the handout's move_to_pose returned True"),
     "pads_on_table_steps": Quoted(178, "steps", 0, "steps with a finger pad on the table during the handout's pick"),
     "pads_on_table_with_hold": Quoted(178, "steps", 0, "the same with the grader's 1 s hold (pick_table)"),
-    "object_moved_hold_cm": Quoted(33, "cm", 0, "box carried sideways during the 1 s hold after the handout's pick"),
+    "object_moved_hold_cm": Quoted(33, "cm", 0, "box carried sideways during the 1 s hold after the handout's pick "
+                                   "(33 cm on MuJoCo 4.1.0, 35 cm on 4.2.0)", high=35),
     # 2. -force into the finger position servos
     "finger_target": Quoted(-0.05, "m", 2, "finger servo target used for close_gripper(force), any force >= 0.05"),
     "handout_pad_force": Quoted(60.0, "N", 1, "each pad's normal force after the handout's close, any asked force"),

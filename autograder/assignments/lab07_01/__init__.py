@@ -68,6 +68,7 @@ ASSIGNMENT = Assignment(
     ),
     package=__name__,
     make_cases=make_cases,
+    record_budget_s=65.0,  # about 10x: the slowest honest pick cell of the honest-variation table logs 6.5 s (4 picks)
     late_files={CONTROLLER_FILE: COURSE_CONTROLLER},
     skipped=("scene_render", "pose_render", "control_selfcheck", "pick_selfcheck", "pick_forceplot", "pick_heightplot",
              "pick_animation", "pick_timeline", "metrics_selfcheck", "side_selfcheck", "side_filmstrip",

@@ -91,6 +91,7 @@ ASSIGNMENT = Assignment(
     ),
     package=__name__,
     make_cases=make_cases,
+    record_budget_s=140.0,  # about 10x: the slowest honest cell (reactive_holds) of the honest table logs 13.9 s
     kernel_inputs=kernel_inputs,
     late_files={CONTROLLER_FILE: LateFile(controller_source), RANKING_FILE: LateFile(ranking_candidates)},
     skipped=("tools_selfcheck", "synthesis_selfcheck", "synthesis_render", "perception_view", "perception_selfcheck",

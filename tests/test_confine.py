@@ -1,0 +1,104 @@
+"""autograder.engine.confine: what a run with the course's code in reach may say, unit by unit.
+
+The end-to-end proof (submissions that differ only in their text get the same page, through both
+front ends) is in ``tests/test_confine_e2e.py``.
+"""
+
+from __future__ import annotations
+
+import nbformat
+from ipykernel.compiler import get_file_name
+
+from autograder.core import registry
+from autograder.core.verdict import Verdict
+from autograder.engine import confine
+
+LAB = registry.get("lab07_01")
+EXT = registry.get("lab07_01_extensions")
+
+
+def _files() -> dict[str, tuple[str, int]]:
+    answer = nbformat.v4.new_code_cell("def execute_pick(c, a, b):\n    x = 1\n    raise RuntimeError('no')\n")
+    answer.metadata["nbgrader"] = {"grade_id": "pick_solution", "solution": True}
+    own = nbformat.v4.new_code_cell("helper = 1\n")
+    own["id"] = "student-7"
+    return confine.cell_files([answer, own, nbformat.v4.new_markdown_cell("text")])
+
+
+def test_a_cell_is_found_by_the_file_name_ipython_gives_it():
+    """Is a cell's code found by the very file name ipykernel compiles it under, with the cell's label and length?"""
+    files = _files()
+    answer_file = get_file_name("def execute_pick(c, a, b):\n    x = 1\n    raise RuntimeError('no')\n").split("/")[-1]
+    assert files[answer_file] == ("your answer cell pick_solution", 4)
+    assert files[get_file_name("helper = 1\n").split("/")[-1]] == (
+        "your own cell number 8 of the notebook you handed in", 2)
+    assert len(files) == 2
+
+
+def test_an_error_keeps_its_builtin_type_and_its_line_only():
+    """Is 'RuntimeError: <anything>' said as 'RuntimeError at line 3 of your answer cell ...', the message gone?"""
+    files = _files()
+    name = next(k for k, v in files.items() if v[0].startswith("your answer"))
+    said = confine.error("RuntimeError: Pynff TevccreCbagebyyre", [name, 3], files)
+    assert said == "RuntimeError at line 3 of your answer cell pick_solution"
+
+
+def test_an_exception_of_the_students_own_class_is_not_named():
+    """Is an exception whose class is not builtin said as 'an exception of your own class', whatever its name?"""
+    assert confine.error("Leak_Q2xhc3MgR3JpcHBl: x", None, {}) == confine.OWN_CLASS
+    assert confine.error("ValueError", None, {}) == "ValueError"
+    assert confine.error(None, None, {}) == confine.OWN_CLASS
+
+
+def test_a_line_that_is_not_a_line_of_a_known_cell_is_dropped():
+    """Is a 'where' dropped when it names an unknown file, a line past the cell's end, line 0 or a non-integer?"""
+    files = _files()
+    name = next(iter(files))
+    for where in (["123.py", 1], [name, 5], [name, 0], [name, "2"], [name, True], [name], "x"):
+        assert confine.error("KeyError: k", where, files) == "KeyError", where
+
+
+def test_strings_the_student_returned_become_placeholders():
+    """Are strings inside returned values replaced, an empty or blank one kept empty, and the words the grading code
+    names (a dict key a judge reads, the approach 'top') kept?"""
+    words = confine.vocabulary(EXT)
+    record = {"ok": True, "value": [{"approach": "top", "grasp": [1.0], "note": "c2VjcmV0", "why": "  "},
+                                    "Pynff", 3, True, None]}
+    assert confine.evidence(record, words, {}) == {
+        "ok": True, "value": [{"approach": "top", "grasp": [1.0], "(key 2)": confine.TEXT, "(key 3)": ""},
+                              confine.TEXT, 3, True, None]}
+
+
+def test_the_vocabulary_holds_the_metric_keys_and_no_message():
+    """Does the lab's vocabulary hold every key evaluate_grasp_quality must return, and no long message literal?"""
+    words = confine.vocabulary(LAB)
+    assert {"n_contacts", "total_force", "contact_points", "contact_span", "quality_score", "ok", "value"} <= words
+    assert all(len(w) <= confine.WORD_MAX for w in words)
+
+
+def test_an_error_record_loses_everything_but_its_confined_error():
+    """Does a failed call record keep only ok=False and the confined error (no extra fields the student added)?"""
+    record = {"ok": False, "error": "OSError: leak", "where": None, "extra": "leak"}
+    assert confine.evidence(record, frozenset({"ok", "error", "extra"}), {}) == {"ok": False, "error": "OSError"}
+
+
+def test_numbers_in_a_message_are_rounded_to_two_significant_digits():
+    """Are the numbers of a message rounded to 2 significant digits, small whole numbers and names with digits
+    (lab07_01, box_3) left alone?"""
+    said = confine.message("rise 48.731 mm of 50 mm for box_3 in lab07_01; width 0.0123456 m; 123456 steps; "
+                           "q [-1.0, 0.0, 0.0]; tol 1e-06; -3.14159")
+    assert said == ("rise 49 mm of 50 mm for box_3 in lab07_01; width 0.012 m; 120000 steps; q [-1, 0, 0]; "
+                    "tol 1e-06; -3.1")
+
+
+def test_a_confined_verdict_keeps_numbers_only():
+    """Does a confined verdict keep its pass or fail, round its message's numbers and drop strings from measured?"""
+    v = confine.verdict(Verdict("pick_lift", False, "lifted 12.345 mm", {"rise": 0.012345, "name": "x",
+                                                                        "all": [1.23456, "y"]}))
+    assert v == Verdict("pick_lift", False, "lifted 12 mm", {"rise": 0.012, "all": [1.2]})
+
+
+def test_rounding_keeps_zero_and_non_finite_numbers():
+    """Is rounding safe on 0, negative numbers and infinities?"""
+    assert confine.number(0.0) == 0.0 and confine.number(-0.01234) == -0.012
+    assert confine.number(float("inf")) == float("inf")
