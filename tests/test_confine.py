@@ -85,10 +85,60 @@ def test_an_error_record_loses_everything_but_its_confined_error():
 def test_numbers_in_a_message_are_rounded_to_two_significant_digits():
     """Are the numbers of a message rounded to 2 significant digits, small whole numbers and names with digits
     (lab07_01, box_3) left alone?"""
-    said = confine.message("rise 48.731 mm of 50 mm for box_3 in lab07_01; width 0.0123456 m; 123456 steps; "
-                           "q [-1.0, 0.0, 0.0]; tol 1e-06; -3.14159")
-    assert said == ("rise 49 mm of 50 mm for box_3 in lab07_01; width 0.012 m; 120000 steps; q [-1, 0, 0]; "
-                    "tol 1e-06; -3.1")
+    said = confine.message("rise 48.731 mm of 50 mm for box_3 in lab07_01; width 0.0123456 m; 123456 steps")
+    assert said == "rise 49 mm of 50 mm for box_3 in lab07_01; width 0.012 m; 120000 steps"
+    assert confine.message("q [-1.0, 0.0, 0.0]; tol 1e-06; -3.14159") == "q [-1, 0, 0]; tol 1e-06; -3.1"
+
+
+def test_a_message_keeps_at_most_eight_numbers():
+    """Are the numbers of a message past the eighth replaced by '…', so that one message carries a bounded number of
+    bits whatever the student's code returned?"""
+    said = confine.message("a list " + ", ".join(f"{k}.5" for k in range(1, 13)))
+    assert said == "a list 1.5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5, 8.5, …, …, …, …"
+
+
+def test_line_numbers_and_counts_are_kept_exactly():
+    """Is a whole number under 1000 (a line, a count, a case index) kept as it is, without leading zeros, while a
+    larger one or a fraction is rounded, and a number written with underscores or without a leading digit too?"""
+    assert confine.message("line 123 of cell 45; 007 boxes; 4567 steps") == "line 123 of cell 45; 7 boxes; 4600 steps"
+    assert confine.message("1_234_567 and .123456") == "1.2e+06 and 0.12"
+
+
+def test_a_message_keeps_at_most_four_other_values():
+    """Are True, False, None, quoted words and placeholders past the fourth replaced by '…' (a list of booleans the
+    student returned and a judge printed cannot carry a file out)?"""
+    said = confine.message("slip_speed said " + str([True, False] * 20))
+    assert said == "slip_speed said [True, False, True, False, " + ", ".join(["…"] * 36) + "]"
+    assert confine.message("got ['top', '+x', '(text)', None]") == "got ['top', '+x', '(text)', None]"
+
+
+def test_a_message_is_cut_at_its_length_cap():
+    """Is a confined message longer than 1000 characters cut there, with '…'?"""
+    said = confine.message("x" * 5000)
+    assert len(said) == confine.MAX_CHARS and said.endswith(" …")
+
+
+def test_any_failed_record_is_confined_however_it_says_it_failed():
+    """Is a record with an error and an 'ok' that is not True (0, None, missing) confined as an error record, so that
+    a forged 'ok': 0 cannot carry its error list out?"""
+    for ok in (0, None, "no"):
+        record = {"ok": ok, "error": [True, False, "Pynff"]}
+        assert confine.evidence(record, frozenset({"ok", "error"}), {}) == {"ok": False, "error": confine.OWN_CLASS}
+    assert confine.evidence({"error": "KeyError: x"}, frozenset(), {}) == {"ok": False, "error": "KeyError"}
+
+
+def test_evidence_nested_too_deep_is_unreadable_not_a_crash():
+    """Is evidence nested 600 deep confined without a RecursionError, the part past the depth limit dropped?"""
+    deep: list = []
+    node = deep
+    for _ in range(600):
+        node.append([])
+        node = node[0]
+    confined = confine.evidence({"outputs": deep}, frozenset({"outputs"}), {})
+    depth, node = 0, confined["outputs"]
+    while isinstance(node, list) and node:
+        depth, node = depth + 1, node[0]
+    assert depth == confine.MAX_DEPTH and node is None
 
 
 def test_a_confined_verdict_keeps_numbers_only():

@@ -222,3 +222,15 @@ def execute_pick(controller, pre_grasp, grasp, lift_height=0.15):
     page = _what_reaches_the_student(_grade(LAB, nb, tmp_path), LAB)["feedback"].decode()
     assert "execute_pick raised RuntimeError: the jaw never closed: check force_limit" in page
     assert "only the grader" not in page
+
+
+def test_a_kernel_that_dies_in_the_students_own_cell_is_not_numbered(tmp_path):
+    """Once the course's controller is staged, does a kernel that dies in one of the student's own cells get the
+    status 'died while running one of your own cells' (no cell number the student's code could choose), on the page
+    and in grades.csv?"""
+    nb = _lab(OWN, "message", "rot13")
+    index = nb.cells.index(_cell(nb, "pick_lift"))  # the first pick cell: the controller is staged by then
+    nb.cells.insert(index + 1, nbformat.v4.new_code_cell("import os\nos._exit(1)\n"))
+    reached = _what_reaches_the_student(_grade(LAB, nb, tmp_path), LAB)
+    assert b"crashed,the kernel died while running one of your own cells" in reached["grades.csv"]
+    assert b"cell number" not in reached["feedback"] and b"cell number" not in reached["grades.csv"]

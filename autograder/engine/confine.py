@@ -12,8 +12,12 @@ after that point is *confined* before it is judged (:func:`evidence`), and so is
 - a string the student's code returned becomes :data:`TEXT` (or stays empty), unless the grading
   code itself names it (:func:`vocabulary`: a dict key a judge reads, an approach such as 'top');
 - a dict key the grading code does not name becomes ``(key N)``;
-- every number in a message is rounded to :data:`DIGITS` significant digits, and ``measured`` keeps
-  numbers only, rounded the same way.
+- every number in a message is rounded to :data:`DIGITS` significant digits (a whole number under
+  :data:`EXACT_BELOW` is kept, as a line number must be), at most :data:`MAX_NUMBERS` numbers and
+  :data:`MAX_VALUES` other values (``True``, ``False``, ``None``, a quoted word, a placeholder) are kept
+  (the rest become "…"), and a message is cut at :data:`MAX_CHARS` characters, so that a message carries
+  a bounded number of bits whatever the judge put in it; ``measured`` keeps numbers only, rounded the same
+  way.
 
 The page is then a function of the judge's measurements alone: two submissions whose code differs
 only in the text it raises, names or returns get the same page, byte for byte
@@ -39,6 +43,11 @@ from autograder.core.verdict import Verdict
 OWN_CLASS = "an exception of your own class"
 TEXT = "(text)"
 DIGITS = 2  # significant digits of a number in a confined message
+MAX_NUMBERS = 8  # numbers a confined message keeps; honest messages of the course's judges hold fewer
+EXACT_BELOW = 1000  # whole numbers below this are kept as they are (line numbers, counts, case indices)
+MAX_VALUES = 4  # True / False / None / quoted words / placeholders a confined message keeps
+MAX_CHARS = 1000  # a confined message is cut here (the course's longest honest message is under 500)
+MAX_DEPTH = 64  # evidence nested deeper than this is unreadable (it becomes None)
 WORD_MAX = 40  # characters: longer literals of the grading code are messages, not words a judge reads
 NOTE = ("For the checks graded once the course's own code was within reach of yours, this page shows only the "
         "grader's words: of an exception, its builtin type and the line of your cell that raised it, never its "
@@ -46,7 +55,8 @@ NOTE = ("For the checks graded once the course's own code was within reach of yo
 BUILTIN_ERRORS = frozenset(name for name, value in vars(builtins).items()
                            if isinstance(value, type) and issubclass(value, BaseException))
 GRADING_CODE = ("core/picks.py", "core/replay.py", "core/recording.py", "core/verdict.py", "core/kernel.py")
-NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?(?![\w])")
+NUMBER = re.compile(r"(?<![\w.])-?(?:\d[\d_]*(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?(?![\w])")
+VALUE = re.compile(r"\b(?:True|False|None)\b|\(text\)|\(key \d+\)|'[^'\n]{0,60}'")
 
 
 def _literals(path: Path) -> set[str]:
@@ -108,17 +118,19 @@ def _string(value: str, words: frozenset[str]) -> str:
     return "" if not value.strip() else TEXT
 
 
-def _node(node, words: frozenset[str], files: Mapping[str, tuple[str, int]]):
+def _node(node, words: frozenset[str], files: Mapping[str, tuple[str, int]], depth: int = 0):
+    if depth > MAX_DEPTH:
+        return None
     if isinstance(node, dict):
-        if node.get("ok") is False and "error" in node:
+        if "error" in node and node.get("ok") is not True:  # any failed call record, however it says so
             return {"ok": False, "error": error(node.get("error"), node.get("where"), files)}
         out = {}
         for k, (key, value) in enumerate(node.items()):
             name = key if isinstance(key, str) and key in words else f"(key {k})"
-            out[name] = _node(value, words, files)
+            out[name] = _node(value, words, files, depth + 1)
         return out
     if isinstance(node, list):
-        return [_node(v, words, files) for v in node]
+        return [_node(v, words, files, depth + 1) for v in node]
     if isinstance(node, str):
         return _string(node, words)
     return node
@@ -136,17 +148,29 @@ def number(value: float, digits: int = DIGITS) -> float:
     return round(value, digits - 1 - math.floor(math.log10(abs(value))))
 
 
-def _short(match: re.Match) -> str:
-    text = match.group(0)
+def _short(text: str) -> str:
     value = float(text)
-    if value.is_integer() and abs(value) < 10**DIGITS and "e" not in text.lower():
-        return text if "." not in text else f"{int(value)}"
+    if value.is_integer() and abs(value) < EXACT_BELOW:
+        return f"{int(value)}"
     return f"{number(value):g}"
 
 
+def _capped(pattern: re.Pattern, text: str, keep: int, form) -> str:
+    """``text`` with the matches of ``pattern`` after the first ``keep`` replaced by '…', the others by ``form``."""
+    seen = [0]
+
+    def replace(match: re.Match) -> str:
+        seen[0] += 1
+        return form(match.group(0)) if seen[0] <= keep else "…"
+
+    return pattern.sub(replace, text)
+
+
 def message(text: str) -> str:
-    """``text`` with every number in it rounded to :data:`DIGITS` significant digits."""
-    return NUMBER.sub(_short, text)
+    """``text`` as a confined message: numbers rounded (whole numbers under :data:`EXACT_BELOW` kept), at most
+    :data:`MAX_NUMBERS` numbers and :data:`MAX_VALUES` other values kept, cut at :data:`MAX_CHARS` characters."""
+    said = _capped(VALUE, _capped(NUMBER, text, MAX_NUMBERS, _short), MAX_VALUES, str)
+    return said if len(said) <= MAX_CHARS else said[:MAX_CHARS - 2] + " …"
 
 
 def _measured(node):

@@ -164,7 +164,10 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         runs = {c.grade_id: c.run or c.grade_id for c in assignment.cells}
 
         def on_cell_start(cell, cell_index, **_):
-            state["cell"] = _gid(cell) or f"number {cell_index}"
+            # Once a late file is staged, a student's own cell is not numbered: which one the kernel died in would
+            # be a number the student's code chooses (see docs/threat-model.md).
+            state["cell"] = (f"cell {_gid(cell)}" if _gid(cell) else "one of your own cells" if staged
+                             else f"cell number {cell_index}")
             process = getattr(km.provisioner, "process", None) if km.provisioner else None
             if process is not None:
                 channel.attach(process.pid)
@@ -236,15 +239,15 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         error = state.get("error")
         status, message = "ok", ""
         if state.get("died") and not isinstance(error, CellTimeoutError):
-            status, message = "crashed", f"the kernel died while running cell {state.get('cell', '?')}"
+            status, message = "crashed", f"the kernel died while running {state.get('cell', 'a cell')}"
         elif state["timed_out"]:
             status, message = "timeout", f"the notebook ran longer than {limits.wall_s:.0f} s and was stopped"
         elif isinstance(error, CellTimeoutError):
             status, message = "timeout", f"a cell ran longer than {limits.cell_timeout_s:.0f} s and was stopped"
         elif isinstance(error, DeadKernelError):
-            status, message = "crashed", f"the kernel died while running cell {state.get('cell', '?')}"
+            status, message = "crashed", f"the kernel died while running {state.get('cell', 'a cell')}"
         elif error is not None:
-            status, message = "crashed", f"the kernel failed ({type(error).__name__}) in cell {state.get('cell', '?')}"
+            status, message = "crashed", f"the kernel failed ({type(error).__name__}) in {state.get('cell', 'a cell')}"
         if not thread.is_alive():
             try:  # nbclient leaves kernels it did not start running
                 run_sync(km.shutdown_kernel)(now=True)

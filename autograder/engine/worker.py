@@ -75,7 +75,8 @@ def grade_notebook(assignment: Assignment, student: str, submission: nbformat.No
         verdicts = {gid: (None if gid in confined else run.judged.get(gid))
                     or _verdict(assignment, gid, cases, run, evidence) for gid in built.graded}
     verdicts = {gid: confine.verdict(v) if gid in confined else v for gid, v in verdicts.items()}
-    logged_s = {gid: budget.logged(e).seconds for gid, e in run.evidence.items()}
+    logged_s = {gid: confine.number(budget.logged(e).seconds) if gid in confined else budget.logged(e).seconds
+                for gid, e in run.evidence.items()}
     return summarize(assignment, student, run.status, run.message, verdicts, notes, logged_s), run.notebook
 
 
