@@ -108,3 +108,29 @@ def test_an_oversized_forged_record_gets_the_same_verdicts_every_time(tmp_path):
             if c.cell_type == "code" and c.metadata.get("nbgrader", {}).get("grade")}
     assert {g: said[g] for g in said if g.startswith("pick_")} == {g: [by_cell[g][1]] for g in by_cell
                                                                    if g.startswith("pick_")}
+
+
+def test_traces_are_looked_for_down_to_the_depth_limit():
+    """Is a trace nested exactly 8 levels deep counted, one nested deeper not, and a dict with commands but no
+    checkpoints (not a trace) not counted?"""
+    def nest(node, levels):
+        for _ in range(levels):
+            node = [node]
+        return node
+
+    assert budget.logged(nest(_trace(5), budget.MAX_DEPTH)) == budget.Logged(5, 1, 5 * budget.timestep())
+    assert budget.logged(nest(_trace(5), budget.MAX_DEPTH + 1)) == budget.Logged(0, 0, 0.0)
+    assert budget.logged({"outputs": [{"ctrl": [[0.0]] * 9}]}) == budget.Logged(0, 0, 0.0)
+
+
+def test_the_byte_cap_is_the_budgets_rows_and_the_slack():
+    """Is the byte cap of a budget its steps times one row of the longest JSON numbers, plus 4 MiB?"""
+    assert budget.max_record_bytes(1.0) == 500 * (budget.actuators() * 26 + 4) + 4 * 2**20
+
+
+def test_the_refusal_says_what_to_look_for():
+    """Is the over-budget message, word for word, what docs/threat-model.md and the student are told?"""
+    assert budget.over_budget({"traces": [_trace(3)]}, 0.004) == (
+        "this cell's record logs 0.0 s of simulated time (3 steps in 1 traces), over the 0.004 s that one graded "
+        "cell may log, so it was refused before any replay; an honest answer logs a tenth of that or less. Look "
+        "for a loop that steps the simulation without end, or a step count that is far too large")

@@ -152,3 +152,48 @@ def test_rounding_keeps_zero_and_non_finite_numbers():
     """Is rounding safe on 0, negative numbers and infinities?"""
     assert confine.number(0.0) == 0.0 and confine.number(-0.01234) == -0.012
     assert confine.number(float("inf")) == float("inf")
+
+
+def test_the_vocabulary_takes_short_string_literals_only(tmp_path):
+    """Are a source file's string literals of 1 to 40 characters (UTF-8 included) its words, and not the empty string,
+    a 41-character message, a number or a name?"""
+    source = tmp_path / "judges.py"
+    source.write_text('A = "x"\nB = "é' + "y" * 39 + '"\nC = "' + "z" * 41 + '"\nD = ""\nE = 12\nF = b"raw"\n',
+                      encoding="utf-8")
+    assert confine._literals(source) == {"x", "é" + "y" * 39}
+
+
+def test_cells_without_source_id_or_metadata_are_the_courses():
+    """Is a code cell with no source, id or metadata named as one of the course's cells (one line long), a markdown
+    cell before it skipped, and a cell id 'student-x' that holds no index not taken for the student's own?"""
+    files = confine.cell_files([{"cell_type": "markdown", "source": "# text"}, {"cell_type": "code"},
+                                {"cell_type": "code", "source": "y = 2\n", "id": "student-x"}])
+    assert files == {get_file_name("").split("/")[-1]: ("one of the course's cells", 1),
+                     get_file_name("y = 2\n").split("/")[-1]: ("one of the course's cells", 2)}
+
+
+def test_the_first_and_last_lines_of_a_cell_are_lines_of_it():
+    """Are line 1 and the cell's last line accepted as lines of it, and the type read before the first colon only?"""
+    files = _files()
+    name = next(k for k, v in files.items() if v[0].startswith("your answer"))
+    where = " of your answer cell pick_solution"
+    assert confine.error("IndexError: a: b", [name, 1], files) == "IndexError at line 1" + where
+    assert confine.error("KeyError", [name, 4], files) == "KeyError at line 4" + where
+
+
+def test_a_nested_failed_record_keeps_its_line():
+    """Does a failed record nested in a trace keep the line of the student's cell it names, and a successful record
+    that happens to hold an 'error' key stay a success?"""
+    files = _files()
+    name = next(k for k, v in files.items() if v[0].startswith("your answer"))
+    words = frozenset({"traces", "call", "ok", "value"})
+    record = {"traces": [{"call": {"ok": False, "error": "ZeroDivisionError: x", "where": [name, 2]}}],
+              "value": {"ok": True, "value": 1, "error": "x"}}
+    assert confine.evidence(record, words, files) == {
+        "traces": [{"call": {"ok": False, "error": "ZeroDivisionError at line 2 of your answer cell pick_solution"}}],
+        "value": {"ok": True, "value": 1, "(key 2)": confine.TEXT}}
+
+
+def test_a_message_of_exactly_the_cap_is_kept_whole():
+    """Is a message of exactly 1000 characters left as it is (only a longer one is cut)?"""
+    assert confine.message("y" * confine.MAX_CHARS) == "y" * confine.MAX_CHARS
