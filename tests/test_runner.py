@@ -92,7 +92,8 @@ def test_the_reference_candidates_are_not_there_when_candidates_are_graded():
 
 
 def test_a_staged_file_quoted_in_an_error_never_reaches_the_verdicts():
-    """When a pick raises an error that quotes the course's staged controller, is the message withheld?"""
+    """When a pick raises an error that quotes the course's staged controller, does the student read only its type and
+    the line of their cell that raised it, never the quote?"""
     mutant = next(m for m in LAB.mutants if m.name == "move_lies")
     nb = LAB.submission(mutant)
     cell = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "pick_solution")
@@ -103,5 +104,6 @@ def test_a_staged_file_quoted_in_an_error_never_reaches_the_verdicts():
     result, _ = grade_notebook(LAB, "quotes", nb, limits=Limits())
     for gid in ("pick_lift", "pick_hold", "pick_contacts", "pick_table"):
         verdict = result["verdicts"][gid]
-        assert not verdict["passed"] and "withheld" in verdict["message"], verdict["message"]
-        assert "class GripperController" not in verdict["message"]
+        assert not verdict["passed"] and verdict["message"] == (
+            "execute_pick raised RuntimeError at line 39 of your answer cell pick_solution"), verdict["message"]
+    assert any("this page shows only the grader's words" in note for note in result["notes"])
