@@ -122,6 +122,14 @@ def test_traces_are_looked_for_down_to_the_depth_limit():
     assert budget.logged(nest(_trace(5), budget.MAX_DEPTH + 1)) == budget.Logged(0, 0, 0.0)
     assert budget.logged({"outputs": [{"ctrl": [[0.0]] * 9}]}) == budget.Logged(0, 0, 0.0)
 
+    def wrap(node, levels):
+        for _ in range(levels):
+            node = {"k": node}
+        return node
+
+    assert budget.logged(wrap(_trace(5), budget.MAX_DEPTH)).steps == 5
+    assert budget.logged(wrap(_trace(5), budget.MAX_DEPTH + 1)).steps == 0
+
 
 def test_the_byte_cap_is_the_budgets_rows_and_the_slack():
     """Is the byte cap of a budget its steps times one row of the longest JSON numbers, plus 4 MiB?"""

@@ -47,6 +47,7 @@ def test_an_exception_of_the_students_own_class_is_not_named():
     """Is an exception whose class is not builtin said as 'an exception of your own class', whatever its name?"""
     assert confine.error("Leak_Q2xhc3MgR3JpcHBl: x", None, {}) == confine.OWN_CLASS
     assert confine.error("ValueError", None, {}) == "ValueError"
+    assert confine.error("QhullError: QH6154 Qhull precision error", None, {}) == "QhullError"  # scipy's, not theirs
     assert confine.error(None, None, {}) == confine.OWN_CLASS
 
 
@@ -87,14 +88,14 @@ def test_numbers_in_a_message_are_rounded_to_two_significant_digits():
     (lab07_01, box_3) left alone?"""
     said = confine.message("rise 48.731 mm of 50 mm for box_3 in lab07_01; width 0.0123456 m; 123456 steps")
     assert said == "rise 49 mm of 50 mm for box_3 in lab07_01; width 0.012 m; 120000 steps"
-    assert confine.message("q [-1.0, 0.0, 0.0]; tol 1e-06; -3.14159") == "q [-1, 0, 0]; tol 1e-06; -3.1"
+    assert confine.message("q [-1.0, 0.0, 0.0]; tol 1e-06; -3.14159") == "q [-1.0, 0.0, 0.0]; tol 1e-06; -3.1"
 
 
-def test_a_message_keeps_at_most_eight_numbers():
-    """Are the numbers of a message past the eighth replaced by '…', so that one message carries a bounded number of
-    bits whatever the student's code returned?"""
-    said = confine.message("a list " + ", ".join(f"{k}.5" for k in range(1, 13)))
-    assert said == "a list 1.5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5, 8.5, …, …, …, …"
+def test_a_message_keeps_at_most_sixteen_numbers():
+    """Are the numbers of a message past the sixteenth replaced by '…', so that one message carries a bounded number
+    of bits whatever the student's code returned?"""
+    said = confine.message("a list " + ", ".join(f"{k}" for k in range(1, 21)))
+    assert said == "a list " + ", ".join(f"{k}" for k in range(1, 17)) + ", …, …, …, …"
 
 
 def test_line_numbers_and_counts_are_kept_exactly():

@@ -43,7 +43,7 @@ from autograder.core.verdict import Verdict
 OWN_CLASS = "an exception of your own class"
 TEXT = "(text)"
 DIGITS = 2  # significant digits of a number in a confined message
-MAX_NUMBERS = 8  # numbers a confined message keeps; honest messages of the course's judges hold fewer
+MAX_NUMBERS = 16  # numbers a confined message keeps: enough for the course's messages but the ranking message's list
 EXACT_BELOW = 1000  # whole numbers below this are kept as they are (line numbers, counts, case indices)
 MAX_VALUES = 4  # True / False / None / quoted words / placeholders a confined message keeps
 MAX_CHARS = 1000  # a confined message is cut here (the course's longest honest message is under 500)
@@ -54,6 +54,8 @@ NOTE = ("For the checks graded once the course's own code was within reach of yo
         "message; no text your code returned; numbers to two significant digits.")
 BUILTIN_ERRORS = frozenset(name for name, value in vars(builtins).items()
                            if isinstance(value, type) and issubclass(value, BaseException))
+# Exceptions of the libraries the lab uses, named as such: an honest student did not define them.
+LIBRARY_ERRORS = frozenset({"QhullError", "LinAlgError", "AxisError", "FatalError", "UnexpectedError"})
 GRADING_CODE = ("core/picks.py", "core/replay.py", "core/recording.py", "core/verdict.py", "core/kernel.py")
 NUMBER = re.compile(r"(?<![\w.])-?(?:\d[\d_]*(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?(?![\w])")
 VALUE = re.compile(r"\b(?:True|False|None)\b|\(text\)|\(key \d+\)|'[^'\n]{0,60}'")
@@ -100,10 +102,10 @@ def cell_files(cells: Iterable[Mapping]) -> dict[str, tuple[str, int]]:
 
 
 def error(text, where, files: Mapping[str, tuple[str, int]]) -> str:
-    """The confined form of a call record's error ``text`` ('Type: message'): the builtin type or
+    """The confined form of a call record's error ``text`` ('Type: message'): the builtin (or library) type or
     :data:`OWN_CLASS`, and ``where`` ([cell file name, line]) when it names a line of one of ``files``."""
     kind = str(text).split(":", 1)[0].strip() if isinstance(text, str) else ""
-    said = kind if kind in BUILTIN_ERRORS else OWN_CLASS
+    said = kind if kind in BUILTIN_ERRORS | LIBRARY_ERRORS else OWN_CLASS
     if (isinstance(where, list) and len(where) == 2 and isinstance(where[0], str) and where[0] in files
             and isinstance(where[1], int) and not isinstance(where[1], bool)):
         label, lines = files[where[0]]
@@ -148,10 +150,13 @@ def number(value: float, digits: int = DIGITS) -> float:
     return round(value, digits - 1 - math.floor(math.log10(abs(value))))
 
 
+WHOLE = re.compile(r"-?(?:0|[1-9]\d{0,2})(?:\.0{1,6})?")  # a whole number under 1000 as a judge writes it ('0.0')
+
+
 def _short(text: str) -> str:
     value = float(text)
     if value.is_integer() and abs(value) < EXACT_BELOW:
-        return f"{int(value)}"
+        return text if WHOLE.fullmatch(text) else f"{int(value)}"
     return f"{number(value):g}"
 
 
