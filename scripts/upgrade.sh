@@ -25,9 +25,7 @@ done
 ./scripts/setup.sh
 status=0
 echo "upgrade: the reference and the claims on environment.lock"
-MUJOCO_GL=osmesa PATH="$PWD/.venv/bin:$PATH" .venv/bin/python -m pytest -n auto --dist loadfile -p no:cacheprovider \
-  -q tests/test_versions.py tests/test_lock.py tests/test_experiments.py tests/test_handout.py \
-  tests/test_notebook_claims.py tests/test_scene.py tests/test_reference.py || status=$?
+./scripts/range.sh --main -q || status=$?
 echo "upgrade: the reference and the claims on environment.range.lock"
 ./scripts/range.sh -q || status=$?
 if [ "$status" = 0 ]; then

@@ -26,10 +26,13 @@ class Logged(NamedTuple):
 
 
 @cache
+def _model():
+    return load_scene()[0]
+
+
 def timestep() -> float:
     """The scene's timestep, s (every case of every assignment steps at it)."""
-    model, _ = load_scene()
-    return float(model.opt.timestep)
+    return float(_model().opt.timestep)
 
 
 def _count(node, depth: int) -> tuple[int, int]:
@@ -46,11 +49,9 @@ def _count(node, depth: int) -> tuple[int, int]:
     return sum(f[0] for f in found), sum(f[1] for f in found)
 
 
-@cache
 def actuators() -> int:
     """The scene's number of actuators (the length of one logged row of commands)."""
-    model, _ = load_scene()
-    return int(model.nu)
+    return int(_model().nu)
 
 
 ROW_BYTES = 26  # the most one logged command takes in JSON: '-1.2345678901234567e-05, '

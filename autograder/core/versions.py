@@ -1,9 +1,9 @@
 """The versions that a grade was computed with: grades are physics, and physics depends on them.
 
-Every result, the gradebook, ``grades.csv``'s sidecar and the course bundle a cluster worker must
-match carry :func:`grading_versions`. The range of MuJoCo the course is tested on is
-:data:`MUJOCO_RANGE` (``environment.txt`` and the wheel name the same range; ``environment.lock``
-holds its newest end).
+Every result, the stored autograded notebook, ``grades.csv``'s sidecar, the feedback page and the
+course bundle a cluster worker must match carry :func:`grading_versions`. The range of MuJoCo the
+course is tested on is :data:`MUJOCO_RANGE` (``environment.txt``, the wheel and the releases name the
+same range; ``environment.lock`` holds its oldest end, ``environment.range.lock`` its newest).
 """
 
 from __future__ import annotations

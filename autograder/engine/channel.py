@@ -94,7 +94,7 @@ class Channel:
         self.refused: list[str] = []  # why records were refused, for debugging the course
         self.oversized: dict[str, str] = {}  # run -> why its record was refused for its size (the student sees it)
         self._reading = threading.Condition()
-        self._in_flight = 0
+        self._in_flight = False  # a record that came within a window is being read
         self._root: int | None = None
         self._window: frozenset[str] = frozenset()
         self._lock = threading.Lock()
@@ -127,7 +127,7 @@ class Channel:
     def close(self) -> None:
         """Accept no record until the next :meth:`open`, once a record that came in the window is read."""
         with self._reading:
-            self._reading.wait_for(lambda: self._in_flight == 0, timeout=READ_TIMEOUT_S + 5)
+            self._reading.wait_for(lambda: not self._in_flight, timeout=READ_TIMEOUT_S + 5)
         with self._lock:
             self._window = frozenset()
 
@@ -165,7 +165,7 @@ class Channel:
                     self.refused.append(f"{type(exc).__name__}: {exc}")
                 finally:
                     with self._reading:
-                        self._in_flight = 0
+                        self._in_flight = False
                         self._reading.notify_all()
 
     def _receive(self, conn: socket.socket) -> None:
@@ -179,7 +179,7 @@ class Channel:
             return
         with self._lock, self._reading:
             window = self._window  # as the sender connected: reading it may outlast the cell's window
-            self._in_flight = 1
+            self._in_flight = True
         (size,) = struct.unpack("!Q", _read_exact(conn, 8))
         if size > self.max_bytes:
             why = (f"its record was {size / 2**20:.1f} MiB, over the {self.max_bytes / 2**20:.1f} MiB that one "
