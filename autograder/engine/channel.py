@@ -33,6 +33,7 @@ from autograder.core.kernel import stopped
 
 MAX_RECORD_BYTES = 64 * 2**20
 READ_TIMEOUT_S = 60.0
+CLOSE_WAIT_S = 5.0  # how long closing a window waits for a record being read (a budget's record reads in under 1 s)
 
 
 def _stat(pid: int) -> tuple[str, int] | None:
@@ -127,7 +128,7 @@ class Channel:
     def close(self) -> None:
         """Accept no record until the next :meth:`open`, once a record that came in the window is read."""
         with self._reading:
-            self._reading.wait_for(lambda: not self._in_flight, timeout=READ_TIMEOUT_S + 5)
+            self._reading.wait_for(lambda: not self._in_flight, timeout=CLOSE_WAIT_S)
         with self._lock:
             self._window = frozenset()
 
