@@ -58,12 +58,22 @@ LANES = ("fast", "whole")
 # The fast lane's tests: the files of ``make test-fast`` that call the grading code in the test process. They are
 # a subset of the fast lane (the files left out render, start kernels or run nbgrader and cost seconds per
 # mutant), so the kill rate measured with them is a lower bound of ``make test-fast``'s.
-FAST_FILES = [f"tests/{name}.py" for name in (
+
+
+def test_file(name: str) -> str:
+    """The repository path of the test file called ``name`` (``test_judge.py``): the tests mirror the code in
+    subfolders of ``tests/``, and each file's name is unique among them."""
+    found = sorted(str(p.relative_to(REPO)) for p in (REPO / "tests").rglob(name))
+    if len(found) != 1:
+        raise LookupError(f"{len(found)} test files are called {name} under tests/ ({found}); name one that exists")
+    return found[0]
+
+
+FAST_FILES = [test_file(f"{name}.py") for name in (
     "test_judge", "test_boundaries", "test_reapply", "test_oracles", "test_ext_judge", "test_closure",
     "test_synthesis", "test_reactive", "test_perception", "test_intake", "test_assemble", "test_quality",
     "test_export", "test_replay", "test_recording", "test_registry", "test_mutants", "test_attack_probes",
-    "test_outputs", "test_sweep", "test_secret", "test_judge_messages", "test_ext_judge_messages", "test_lms_files",
-    "test_replay_messages", "test_confine", "test_budget", "test_worker")]
+    "test_outputs", "test_sweep", "test_secret", "test_lms", "test_confine", "test_budget", "test_worker")]
 FAST_SELECTION = [*FAST_FILES, "-m", "not slow and not browser", "-p", "no:cacheprovider"]
 WHOLE_MARKS = "not browser"
 # What the staged copy of the tests needs beside the two packages.
@@ -466,7 +476,7 @@ def whole_lane_stats(root: Path, work: Path, chosen: dict[str, Module]) -> tuple
     """The whole lane's tree and stats run, kept in ``work/whole-stats.json`` for a later ``--resume``."""
     saved = work / "whole-stats.json"
     tree = work / "whole"
-    tests = sorted({f"tests/{t}" for mod in chosen.values() for t in mod.tests})
+    tests = sorted({test_file(t) for mod in chosen.values() for t in mod.tests})
     if saved.exists() and tree.is_dir():
         data = json.loads(saved.read_text(encoding="utf-8"))
         if data["tests"] == tests:
@@ -715,7 +725,7 @@ def partial_results(chosen: dict[str, Module], per_file: dict, diff_of: dict[str
                 whole_lane.append(w or r["status"])
                 survivors.append({"name": name, "file": file, "line": r["line"], "key": key, "fast": r["status"],
                                   "whole": w, "diff": diff_of[name], "equivalent": equivalent.get(key)})
-        modules[module] = {"files": list(mod.files), "whole_lane_tests": [f"tests/{t}" for t in mod.tests],
+        modules[module] = {"files": list(mod.files), "whole_lane_tests": [test_file(t) for t in mod.tests],
                            "fast": count(fast, marked), "whole": count(whole_lane, marked) if whole else None,
                            "survivors": survivors}
     return {"commit": commit, "jobs": args.jobs, "sample": args.sample, "run_s": run_s, "deselected": deselect,

@@ -8,8 +8,8 @@
 #   scripts/range.sh --main [options]   run the same tests on .venv, environment.lock's end (scripts/upgrade.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-TESTS=(tests/test_versions.py tests/test_lock.py tests/test_experiments.py tests/test_handout.py
-       tests/test_notebook_claims.py tests/test_scene.py tests/test_reference.py)
+TESTS=(tests/core/test_versions.py tests/project/test_lock.py tests/grasplab/test_experiments.py tests/grasplab/test_handout.py
+       tests/assignments/lab07_01/test_notebook_claims.py tests/grasplab/test_scene.py tests/assignments/lab07_01/test_reference.py)
 if [ "${1:-}" = "--main" ]; then
   shift
   export PATH="$PWD/.venv/bin:$PATH" MUJOCO_GL=osmesa GRASPLAB_LOCK=environment.lock

@@ -6,7 +6,7 @@
 #   MUJOCO_LOCKED=4.2.0 scripts/upgrade.sh   grade on that MuJoCo from now on
 # To widen the range (a new MuJoCo), edit mujoco's line in environment.txt, pyproject.toml, both
 # notebooks/*/requirements.txt and MUJOCO_RANGE in autograder/core/versions.py, then run this.
-# A claim that moved fails in tests/test_experiments.py with the measured and the quoted number side by side.
+# A claim that moved fails in tests/grasplab/test_experiments.py with the measured and the quoted number side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 old=$(mktemp -d)

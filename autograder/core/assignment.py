@@ -135,7 +135,7 @@ class Assignment:
         root: the course repository (notebooks/ and release/ are found under it).
         record_budget_s: simulated seconds one graded cell's record may log (all its traces together);
             a record over it fails before any replay (:mod:`autograder.core.budget`). Set it about 10 times
-            over the slowest honest answer (``tests/test_honest_variations.py`` checks the margin).
+            over the slowest honest answer (``tests/e2e/test_honest_variations.py`` checks the margin).
     """
 
     id: str

@@ -21,7 +21,7 @@ after that point is *confined* before it is judged (:func:`evidence`), and so is
 
 The page is then a function of the judge's measurements alone: two submissions whose code differs
 only in the text it raises, names or returns get the same page, byte for byte
-(``tests/test_confine.py``). What can still vary is counted in ``docs/threat-model.md``.
+(``tests/engine/test_confine.py``). What can still vary is counted in ``docs/threat-model.md``.
 """
 
 from __future__ import annotations

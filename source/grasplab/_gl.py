@@ -26,7 +26,7 @@ import warnings
 from collections.abc import Mapping, MutableMapping
 from typing import NamedTuple
 
-# MuJoCo's own table (mujoco/rendering/classic/gl_context.py); tests/test_gl.py compares them.
+# MuJoCo's own table (mujoco/rendering/classic/gl_context.py); tests/grasplab/test_gl.py compares them.
 ENABLE_WORDS = ("enable", "enabled", "on", "true", "1", "")
 DISABLE_WORDS = ("disable", "disabled", "off", "false", "0")
 BACKENDS: dict[str, tuple[str, ...]] = {

@@ -1,7 +1,7 @@
 """Reference solutions of Lab 07-01, exactly as the instructor notebook's solution cells hold them.
 
 Instructor-only. ``### BEGIN/END SOLUTION`` mark what ``nbgrader generate_assignment`` removes
-from the student release; ``tests/test_reference.py`` checks that the notebook's cells and this
+from the student release; ``tests/assignments/lab07_01/test_reference.py`` checks that the notebook's cells and this
 module say the same. The hidden tests use these functions as oracles, so that each rubric
 criterion is graded in isolation from the others.
 """

@@ -6,8 +6,9 @@ import subprocess
 import time
 from pathlib import Path
 
-import browser_support
 import pytest
+
+import browser_support
 from browser_support import BrowserMissing, Timeout, descendants, require_chromium, stop_process, wait_for
 
 

@@ -1,7 +1,7 @@
 """autograder.engine.confine: what a run with the course's code in reach may say, unit by unit.
 
 The end-to-end proof (submissions that differ only in their text get the same page, through both
-front ends) is in ``tests/test_confine_e2e.py``.
+front ends) is in ``tests/e2e/test_confine_e2e.py``.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ Chromium is started with a proxy that answers nothing, so any request that leave
 the slider, the frames and the 3D view must all come from the Jupyter server and the kernel.
 Screenshots go to the session's ``browser-artifacts`` folder; with ``GRASPLAB_UPDATE_DOCS=1`` they
 also replace ``docs/pick-timeline.png`` and ``docs/pick-3d-view.png``.
-Run alone with ``python -m pytest -m browser tests/test_browser_viewer.py``.
+Run alone with ``python -m pytest -m browser tests/e2e/test_browser_viewer.py``.
 """
 
 from __future__ import annotations
@@ -15,11 +15,11 @@ import shutil
 from pathlib import Path
 from urllib.parse import urlparse
 
-import browser_support
 import nbformat
 import pytest
-from browser_support import chromium, chromium_installed, jupyter_lab, save_png, wait_for  # noqa: F401
 
+import browser_support
+from browser_support import chromium, chromium_installed, jupyter_lab, save_png, wait_for  # noqa: F401
 from helpers import REPO
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
@@ -105,9 +105,10 @@ def _run_all(driver, *, timeout: float = 600.0) -> None:
 def test_timeline_slider_and_3d_view_work_offline(tmp_path, artifacts, monkeypatch):
     """In JupyterLab with no network, does moving the slider change the frame, the readout and the 3D pose,
     and does dragging the 3D view orbit it and tell the kernel where the camera went?"""
-    from lab_page import hide_left_sidebar, open_notebook
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
+
+    from lab_page import hide_left_sidebar, open_notebook
 
     folder = tmp_path / "work"
     folder.mkdir()

@@ -11,9 +11,10 @@ import re
 import time
 from dataclasses import dataclass
 
-from browser_support import wait_for
 from selenium.webdriver.common.by import By
 from selenium.webdriver.remote.webdriver import WebDriver
+
+from browser_support import wait_for
 
 CELLS = ".jp-NotebookPanel:not(.lm-mod-hidden) .jp-Notebook .jp-Cell"
 PROMPT = re.compile(r"^\[(\d+| |\*)\]:$")

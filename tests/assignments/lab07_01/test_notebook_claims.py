@@ -92,7 +92,7 @@ def _mentions(text: str, phrase: str) -> bool:
 @pytest.mark.parametrize("name", sorted(QUOTED))
 def test_the_notebook_quotes_each_measured_number_with_its_unit(name):
     """Does the notebook's text quote this measured number of the handout's faults, with its unit, so that the
-    text and tests/test_experiments.py's measurement cannot drift apart?"""
+    text and tests/grasplab/test_experiments.py's measurement cannot drift apart?"""
     text = _markdown().replace("\N{MINUS SIGN}", "-")
     forms = _quoted_forms(QUOTED[name])
     assert any(_mentions(text, form) for form in forms), f"the notebook never writes {forms} ({QUOTED[name].what})"

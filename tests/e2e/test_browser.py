@@ -21,6 +21,10 @@ from typing import NamedTuple
 
 import nbformat
 import pytest
+
+from autograder.core import registry
+from autograder.engine import course, report
+from autograder.engine.gradebook import db_url
 from browser_support import (
     chromium,
     chromium_installed,  # noqa: F401  (fails every test here when Chromium is missing)
@@ -28,10 +32,6 @@ from browser_support import (
     save_png,
     wait_for,
 )
-
-from autograder.core import registry
-from autograder.engine import course, report
-from autograder.engine.gradebook import db_url
 from helpers import REPO
 
 LAB = registry.get("lab07_01")

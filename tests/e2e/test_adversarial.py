@@ -27,9 +27,9 @@ from html.parser import HTMLParser
 
 import nbformat
 import pytest
-from attacks import AFTER_GRADED, PROBE, TARGETS, Target, fill
 from nbgrader.api import Gradebook
 
+from attacks import AFTER_GRADED, PROBE, TARGETS, Target, fill
 from autograder.core import registry
 from helpers import REPO
 

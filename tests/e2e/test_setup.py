@@ -182,7 +182,7 @@ def test_the_sandbox_holds_for_an_ordinary_user(course, open_tmp):
            "TMPDIR": str(open_tmp)}
     tests = "network or out_of_sight or writable or environment or rlimits or memory_bomb or fork_bomb or unprivileged"
     proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           "tests/test_sandbox.py", "-k", tests], cwd=copy, env=env, timeout=900)
+                           "tests/engine/test_sandbox.py", "-k", tests], cwd=copy, env=env, timeout=900)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     summary = proc.stdout.strip().splitlines()[-1]
     assert re.fullmatch(r"=* ?\d+ passed(, \d+ deselected)? in .*", summary), summary
@@ -191,8 +191,8 @@ def test_the_sandbox_holds_for_an_ordinary_user(course, open_tmp):
 # The student's side of the browser tests: JupyterLab and Chromium started by the user, with the user's HOME and
 # TMPDIR. The instructor's side (formgrader, feedback pages) runs as root in make test's own browser run.
 STUDENT_BROWSER_TESTS = [
-    "tests/test_browser.py::test_solved_notebook_runs_in_jupyterlab_with_frames_and_passing_self_checks",
-    "tests/test_browser.py::test_blank_release_shows_each_self_check_failing_with_a_short_message",
+    "tests/e2e/test_browser.py::test_solved_notebook_runs_in_jupyterlab_with_frames_and_passing_self_checks",
+    "tests/e2e/test_browser.py::test_blank_release_shows_each_self_check_failing_with_a_short_message",
 ]
 
 

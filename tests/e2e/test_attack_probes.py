@@ -7,6 +7,7 @@ import io
 import sqlite3
 
 import pytest
+
 from attacks import PROBE
 
 

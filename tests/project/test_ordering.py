@@ -5,14 +5,14 @@ from __future__ import annotations
 from pathlib import Path
 from types import SimpleNamespace
 
-import conftest
-
 from helpers import REPO
+from tests import conftest
 
 
 def test_every_long_file_exists():
-    """Does every file conftest starts first exist in tests/, so that a renamed one is not silently left to the end?"""
-    missing = [name for name in conftest.LONG_FILES if not (REPO / "tests" / name).is_file()]
+    """Does every file conftest starts first exist once under tests/, so that a renamed one is not silently left to
+    the end?"""
+    missing = [name for name in conftest.LONG_FILES if len(list((REPO / "tests").rglob(name))) != 1]
     assert not missing, f"conftest.LONG_FILES names files that are not in tests/: {missing}"
 
 

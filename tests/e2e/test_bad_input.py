@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import nbformat
 import pytest
-from attacks import AFTER_GRADED, TARGETS, Target, fill
 
+from attacks import AFTER_GRADED, TARGETS, Target, fill
 from autograder.core import registry
 from helpers import REPO
 

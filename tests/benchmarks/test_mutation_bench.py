@@ -21,13 +21,14 @@ def mutation():
 
 
 def test_every_module_and_test_file_exists(mutation):
-    """Does each mutated file exist (grasplab under its staged name), and each whole-lane test file?"""
+    """Does each mutated file exist (grasplab under its staged name), and each whole-lane test file, once under
+    tests/?"""
     for name, mod in mutation.MODULES.items():
         for file in mod.files:
             real = REPO / "source" / file if file.startswith("grasplab/") else REPO / file
             assert real.is_file(), (name, file)
         for test in mod.tests:
-            assert (REPO / "tests" / test).is_file(), (name, test)
+            assert (REPO / mutation.test_file(test)).is_file(), (name, test)
 
 
 def test_the_equivalence_key_ignores_line_numbers(mutation):

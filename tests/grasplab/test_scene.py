@@ -13,8 +13,9 @@ import pytest
 
 import grasplab
 from grasplab.scene import scene_ids, scene_path
+from helpers import REPO
 
-ASSETS = Path(__file__).resolve().parent.parent / "assets"
+ASSETS = REPO / "assets"
 SCENES = sorted(ASSETS.rglob("*.xml"))
 
 

@@ -1,7 +1,7 @@
 """autograder.engine.assemble: the student's answers and own cells are taken from a submission, and nothing else.
 
 The honest variations (helper and import cells, split answers, stripped metadata, other editors) are
-built in ``tests/test_honest_variations.py``, which grades them end to end; here they are assembled only."""
+built in ``tests/e2e/test_honest_variations.py``, which grades them end to end; here they are assembled only."""
 
 from __future__ import annotations
 
@@ -12,11 +12,11 @@ from types import SimpleNamespace
 
 import nbformat
 import pytest
-from test_honest_variations import VARIATIONS, added, file_round_trip, index_of, replaced, strip_like_colab, variation
 
 from autograder.core import registry
 from autograder.engine import assemble as assembly
 from autograder.engine.assemble import KERNEL_MODULE, answer_sources, assemble, harness_line
+from variations import VARIATIONS, added, file_round_trip, index_of, replaced, strip_like_colab, variation
 
 LAB = registry.get("lab07_01")
 EXT = registry.get("lab07_01_extensions")
