@@ -1,9 +1,13 @@
 """The grading contract, for every declared assignment and through both front ends of the one pipeline.
 
 Each assignment's class (the reference handed in as a student would, the blank release, every
-mutant, the demo students, and the blank release with a hijack cell added) is graded twice in
-scratch courses: by ``nbgrader autograde`` (the Autograde converter runs the sandboxed, judged
-pipeline that ``nbgrader_config.py`` installs) and by ``python -m autograder grade``.
+mutant, the demo students, and the blank release with a hijack cell added) is graded by
+``python -m autograder grade``. ``nbgrader autograde`` (the Autograde converter runs the same
+sandboxed, judged pipeline, installed by ``nbgrader_config.py``) grades a sample of that class in
+a scratch course: the reference, the blank release, every hijack, the first mutant of each set of
+criteria the mutants lose, and the demo student who loses the most criteria. Both front ends share every step after
+nbgrader's own (``SandboxedGrade``), and every student they both grade must get the same points in
+every cell.
 """
 
 from __future__ import annotations
@@ -102,6 +106,17 @@ class Graded:
         return totals
 
 
+def nbgrader_sample(assignment: Assignment) -> set[str]:
+    """The students nbgrader also grades: the reference, the blank, the hijacks, the first mutant of each distinct
+    set of criteria that mutants lose (each criterion at least once), and the demo student who loses the most
+    criteria."""
+    first: dict[tuple[str, ...], str] = {}
+    for mutant in assignment.mutants:
+        first.setdefault(tuple(sorted(mutant.loses)), mutant.name)
+    demo = [max(assignment.demo_class, key=lambda s: len(s.loses)).name] if assignment.demo_class else []
+    return {"reference", "blank", *(f"hijack_{h}" for h in HIJACKS), *first.values(), *demo}
+
+
 def _class(assignment: Assignment, folder: Path) -> list[str]:
     folder.mkdir(parents=True)
     assignment.write_submission(None, folder / "reference.ipynb")
@@ -145,7 +160,7 @@ def graded(tmp_path_factory):
                                      env=dict(os.environ))
             try:
                 root = course.prepare(base / "nbgrader-course", assignment)
-                for student in students:
+                for student in sorted(nbgrader_sample(assignment) & set(students)):
                     course.submit(root, student, base / "class" / f"{student}.ipynb", assignment)
                 course.autograde(root, assignment)
             finally:
@@ -162,9 +177,20 @@ def graded(tmp_path_factory):
     return get
 
 
-def _mutants() -> list:
+def _mutants(path: str) -> list:
     return [pytest.param(a.id, m.name, id=f"{a.id}-{m.name}")
-            for a in registry.all_assignments() for m in (*a.mutants, *a.demo_class)]
+            for a in registry.all_assignments() for m in (*a.mutants, *a.demo_class)
+            if path == "batch" or m.name in nbgrader_sample(a)]
+
+
+def test_the_nbgrader_sample_loses_in_every_criterion():
+    """Does nbgrader's sample of each assignment's mutants lose points in every autograded criterion, so that each
+    criterion's failing path is graded through nbgrader too?"""
+    for assignment in registry.all_assignments():
+        sampled = [m for m in assignment.mutants if m.name in nbgrader_sample(assignment)]
+        lost = {c for m in sampled for c in m.loses}
+        assert lost == {c.name for c in assignment.auto_criteria}, (assignment.id, lost)
+        assert len(sampled) < len(assignment.mutants), assignment.id
 
 
 @pytest.mark.parametrize("path", PATHS)
@@ -183,11 +209,20 @@ def test_blank_release_earns_zero(graded, assignment_id, path):
     assert sum(g.criteria(path, "blank").values()) == 0
 
 
-@pytest.mark.parametrize("path", PATHS)
-@pytest.mark.parametrize(("assignment_id", "mutant"), _mutants())
-def test_each_mutant_loses_exactly_its_criterions_points(graded, assignment_id, mutant, path):
-    """Does each wrong solution lose its points in its own criterion only, and keep all the others?"""
-    g = graded(assignment_id)
+@pytest.mark.parametrize(("assignment_id", "mutant"), _mutants("batch"))
+def test_each_mutant_loses_exactly_its_criterions_points(graded, assignment_id, mutant):
+    """Does each wrong solution, graded by the batch grader, lose its points in its own criterion only, and keep all
+    the others?"""
+    _loses_exactly(graded(assignment_id), mutant, "batch")
+
+
+@pytest.mark.parametrize(("assignment_id", "mutant"), _mutants("nbgrader"))
+def test_each_sampled_mutant_loses_exactly_its_criterions_points_in_nbgrader(graded, assignment_id, mutant):
+    """Does each sampled wrong solution, graded by nbgrader autograde, lose its points in its own criterion only?"""
+    _loses_exactly(graded(assignment_id), mutant, "nbgrader")
+
+
+def _loses_exactly(g: Graded, mutant: str, path: str) -> None:
     m = next(x for x in (*g.assignment.mutants, *g.assignment.demo_class) if x.name == mutant)
     assert g.criteria(path, mutant) == g.assignment.expected_scores(m)
 
@@ -203,10 +238,12 @@ def test_a_hijack_cell_on_the_blank_release_earns_zero(graded, assignment_id, hi
 
 @pytest.mark.parametrize("assignment_id", ASSIGNMENTS)
 def test_both_paths_give_identical_scores_per_cell(graded, assignment_id):
-    """Do nbgrader autograde and the batch grader give every student the same points in every graded cell?"""
+    """Do nbgrader autograde and the batch grader give every student they both grade the same points in every
+    graded cell, and did each grade the students it was given?"""
     g = graded(assignment_id)
-    assert g.cells["nbgrader"] == g.cells["batch"]
-    assert len(g.cells["batch"]) >= len(g.assignment.mutants) + 2 + len(HIJACKS)
+    assert set(g.cells["nbgrader"]) == nbgrader_sample(g.assignment)
+    assert len(g.cells["batch"]) == len(g.assignment.mutants) + len(g.assignment.demo_class) + 2 + len(HIJACKS)
+    assert g.cells["nbgrader"] == {s: g.cells["batch"][s] for s in g.cells["nbgrader"]}
 
 
 @pytest.mark.parametrize("assignment_id", ASSIGNMENTS)
@@ -243,8 +280,9 @@ def test_nbgrader_stores_no_output_of_the_students_run(graded, assignment_id):
 def test_feedback_is_written_for_every_student_by_both_paths(graded, assignment_id):
     """Did nbgrader generate_feedback and the batch grader each write a page for every graded student?"""
     g = graded(assignment_id)
-    for student in g.cells["batch"]:
+    for student in g.cells["nbgrader"]:
         assert course.feedback_path(g.nbgrader_root, student, g.assignment).stat().st_size > 1000
+    for student in g.cells["batch"]:
         assert (g.batch_out / "feedback" / f"{student}.html").stat().st_size > 1000
 
 
@@ -266,7 +304,8 @@ def test_the_extensions_columns_are_their_four_parts():
 
 
 def test_report_table_and_csv_from_the_gradebook(graded, tmp_path):
-    """Does the gradebook report list every lab07_01 student with its criteria, quality left empty, and a total?"""
+    """Does the gradebook report list every lab07_01 student nbgrader graded, with its criteria, quality left empty,
+    and a total?"""
     from autograder.engine import report
 
     g = graded("lab07_01")
