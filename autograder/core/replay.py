@@ -17,6 +17,7 @@ import numpy as np
 from autograder.core.recording import get_state, scene, set_state
 from autograder.core.verdict import Fail
 from grasplab.scene import scene_ids
+from grasplab.sweep import gripper_geoms
 
 QPOS_DIVERGENCE = 1e-6  # m or rad between a kernel checkpoint and its replay
 QVEL_DIVERGENCE = 1e-4
@@ -36,6 +37,8 @@ class Replay:
         grip_peak: N, the largest force either finger's actuator made in any step.
         waited: one MjData per grader phase, at its end, keyed by the checkpoint it follows.
         student_steps: steps the student's code ran.
+        watch: what the judge saw of the student's own steps, when the replay was asked to watch them
+            (see :class:`StudentSteps`); None otherwise.
     """
 
     model: mujoco.MjModel
@@ -46,31 +49,80 @@ class Replay:
     grip_peak: float = 0.0
     waited: dict = field(default_factory=dict)
     student_steps: int = 0
+    watch: StudentSteps | None = None
+
+
+@dataclass(frozen=True)
+class StudentSteps:
+    """Measurements of the student's own steps of a replay (never of the grader's phases), one row per step.
+
+    Attributes:
+        object_start_z: m, the object's height before the first of them.
+        gripper_on_table: (n,) bool, whether any gripper geom (palm or pad) touched the table in that step.
+        gripper_pos: (n, 3) gripper_base's position in that step, m (as ``data.xpos`` reads after ``mj_step``).
+        gripper_quat: (n, 4) gripper_base's orientation in that step, unit quaternion [w, x, y, z].
+    """
+
+    object_start_z: float
+    gripper_on_table: np.ndarray
+    gripper_pos: np.ndarray
+    gripper_quat: np.ndarray
+
+
+TABLE, PAD, GRIPPER = 1, 2, 4  # bit flags of a geom's role in a contact, see _Stepper
 
 
 class _Stepper:
-    """Steps a replay and measures every step: object height, finger pads on the table, finger forces."""
+    """Steps a replay and measures every step: object height, finger pads on the table, finger forces.
+
+    While ``watching`` is set (the student's own steps of a watched replay), it also notes in which steps any
+    gripper geom touched the table and where gripper_base was, in one pass with the rest.
+    """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         self.model, self.data = model, data
         ids = scene_ids(model)
         self.pads, self.table, self.object_body = ids.finger_pad_geoms, ids.table_geom, ids.object_body
+        self.gripper_body = ids.gripper_body
         self.fingers = [i for i in range(model.nu) if "finger" in model.actuator(i).name.lower()]
+        role = np.zeros(model.ngeom, dtype=int)
+        role[gripper_geoms(model)] |= GRIPPER
+        role[list(self.pads)] |= PAD
+        role[self.table] = TABLE
+        self.role: list[int] = role.tolist()
         self.object_z: list[float] = []
-        self.grip: list[np.ndarray] = []
+        self.grip: list[float] = []  # each finger actuator's force in each step, N
         self.touching = 0
+        self.watching = False
+        self.start_z = float(data.xpos[self.object_body, 2])
+        self.on_table: list[bool] = []
+        self.gripper_pos: list[np.ndarray] = []
+        self.gripper_quat: list[np.ndarray] = []
 
     def step(self) -> None:
         data = self.data
         mujoco.mj_step(self.model, data)
         self.object_z.append(float(data.xpos[self.object_body, 2]))
-        self.grip.append(data.actuator_force[self.fingers].copy())
+        force = data.actuator_force
+        self.grip.extend([force[i] for i in self.fingers])
+        pad_on_table = gripper_on_table = False
         if data.ncon:
-            geoms = data.contact.geom
-            table = geoms == self.table
-            if table.any():
-                pad = (geoms == self.pads[0]) | (geoms == self.pads[1])
-                self.touching += bool(((pad[:, 0] & table[:, 1]) | (pad[:, 1] & table[:, 0])).any())
+            role = self.role
+            for a, b in data.contact.geom.tolist():
+                other = role[b] if role[a] == TABLE else role[a] if role[b] == TABLE else 0
+                pad_on_table = pad_on_table or bool(other & PAD)
+                gripper_on_table = gripper_on_table or bool(other & GRIPPER)
+        self.touching += pad_on_table
+        if self.watching:
+            self.on_table.append(gripper_on_table)
+            self.gripper_pos.append(data.xpos[self.gripper_body].copy())
+            self.gripper_quat.append(data.xquat[self.gripper_body].copy())
+
+    def watched(self) -> StudentSteps:
+        """What the watched steps saw, as arrays."""
+        n = len(self.on_table)
+        return StudentSteps(self.start_z, np.array(self.on_table, dtype=bool), np.array(self.gripper_pos).reshape(n, 3),
+                            np.array(self.gripper_quat).reshape(n, 4))
 
 
 def _physical(model, state) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
@@ -86,7 +138,7 @@ def _snapshot(model, data) -> mujoco.MjData:
     return snap
 
 
-def replay(case: dict, trace, waits: Mapping[int, int] | None = None) -> Replay:
+def replay(case: dict, trace, waits: Mapping[int, int] | None = None, *, watch: bool = False) -> Replay:
     """Re-simulate ``trace`` of ``case``; Fail if it is inconsistent or diverges from the kernel's.
 
     Args:
@@ -96,6 +148,8 @@ def replay(case: dict, trace, waits: Mapping[int, int] | None = None) -> Replay:
             with the commands the student's code left in ``ctrl`` at that checkpoint; whatever the
             kernel logged or did during them is not used. A phase after a checkpoint that the trace
             lacks is not simulated; the judge checks that every call it expects was run.
+        watch: also note what the student's own steps did to the gripper (:class:`StudentSteps`, in
+            ``Replay.watch``), in the same pass: what a failed pick's failure mode is read from.
     """
     waits = dict(waits or {})
     if not isinstance(trace, dict) or not {"initial", "ctrl", "checkpoints"} <= set(trace):
@@ -120,10 +174,12 @@ def replay(case: dict, trace, waits: Mapping[int, int] | None = None) -> Replay:
         target = int(cp["steps"])
         if target < step or target > len(ctrl):
             raise Fail("the recorded steps are missing or out of order: the evidence is inconsistent")
+        stepper.watching = watch
         while step < target:
             data.ctrl[:] = ctrl[step]
             stepper.step()
             step += 1
+        stepper.watching = False
         qpos, qvel, applied, left = _physical(model, cp["state"])
         gap_q, gap_v = np.abs(qpos - data.qpos).max(), np.abs(qvel - data.qvel).max()
         if gap_q > QPOS_DIVERGENCE or gap_v > QVEL_DIVERGENCE or applied > 0:
@@ -146,7 +202,7 @@ def replay(case: dict, trace, waits: Mapping[int, int] | None = None) -> Replay:
         raise Fail("commands were logged after the last call: the evidence is inconsistent")
     grip_peak = float(np.abs(np.array(stepper.grip)).max()) if stepper.grip else 0.0
     return Replay(model, snapshots, calls, np.array(stepper.object_z, dtype=float), stepper.touching,
-                  grip_peak, waited, step)
+                  grip_peak, waited, step, stepper.watched() if watch else None)
 
 
 def pad_normal_forces(model, data) -> np.ndarray:

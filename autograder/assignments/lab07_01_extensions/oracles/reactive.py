@@ -40,11 +40,19 @@ def sample_grippy(rng: np.random.Generator) -> SceneVariant:
 def pick_trial(variant: SceneVariant, pick) -> bool:
     """Whether ``pick(controller, pre_grasp, grasp)`` with the reference controller and top grasp, then a
     1 s hold, leaves the object at least 5 cm above its start."""
-    return grip_trial(variant, pick)[0]
+    return _trial(variant, pick, watch_grip=False)[0]
 
 
 def grip_trial(variant: SceneVariant, pick) -> tuple[bool, float]:
     """:func:`pick_trial`, and the largest force (N) either finger's actuator made in any step of it."""
+    return _trial(variant, pick, watch_grip=True)
+
+
+def _trial(variant: SceneVariant, pick, *, watch_grip: bool) -> tuple[bool, float]:
+    """:func:`grip_trial`; without ``watch_grip`` no control callback watches the steps, and the force is 0.0.
+
+    The callback only reads the fingers' forces, so a trial steps the same with it or without it.
+    """
     model = build_variant(variant)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
@@ -57,7 +65,7 @@ def grip_trial(variant: SceneVariant, pick) -> tuple[bool, float]:
             peak[0] = max(peak[0], float(np.abs(d.actuator_force[controller.finger_actuator_ids]).max()))
 
     previous = mujoco.get_mjcb_control()
-    mujoco.set_mjcb_control(watch)
+    mujoco.set_mjcb_control(watch if watch_grip else None)
     try:
         with contextlib.redirect_stdout(io.StringIO()):
             pick(controller, pre, grasp)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+from collections import OrderedDict
 from typing import NamedTuple
 
 import mujoco
@@ -23,6 +24,7 @@ from grasplab.variants import SHAPES, SceneVariant, build_variant
 
 MASS_RANGE = (0.3, 1.0)  # kg
 FRICTION_RANGE = (0.4, 0.8)
+TRIALS_KEPT = 64  # the latest trials remembered by content (a student's cases try about 10)
 
 
 class Trial(NamedTuple):
@@ -53,8 +55,38 @@ def candidates_of(variant: SceneVariant) -> list[Grasp]:
     return reference_ext.generate_candidates(variant.position, variant.half_size, variant.yaw, variant.shape)
 
 
+def trial_key(variant: SceneVariant, grasp: Grasp) -> bytes:
+    """The exact content a trial of ``grasp`` on ``variant`` depends on, as bytes: every number bit for bit
+    (so 0.0 and -0.0 differ), the shape and the approach."""
+    numbers = np.concatenate([variant.xy, variant.half_size, [variant.mass, variant.friction, variant.yaw],
+                              np.asarray(grasp.pre_grasp, dtype=float).ravel(),
+                              np.asarray(grasp.grasp, dtype=float).ravel(), [grasp.width]]).astype(float)
+    return numbers.tobytes() + f"|{variant.shape}|{grasp.approach}".encode()
+
+
+_TRIALS: OrderedDict[bytes, Trial] = OrderedDict()  # trial_key -> Trial, the latest TRIALS_KEPT
+
+
 def try_grasp(variant: SceneVariant, grasp: Grasp) -> Trial:
-    """Run ``grasp`` on a fresh scene of ``variant`` with the reference controller."""
+    """Run ``grasp`` on a fresh scene of ``variant`` with the reference controller.
+
+    A trial is a function of its object and grasp alone, so one whose content was tried before in this process is
+    not simulated again: the case generator tries the reference's top grasp of each synthesis object, and a
+    ranking that puts the same grasp first is judged by that same simulation.
+    """
+    key = trial_key(variant, grasp)
+    if key in _TRIALS:
+        _TRIALS.move_to_end(key)
+        return _TRIALS[key]
+    trial = simulate_grasp(variant, grasp)
+    _TRIALS[key] = trial
+    while len(_TRIALS) > TRIALS_KEPT:
+        _TRIALS.popitem(last=False)
+    return trial
+
+
+def simulate_grasp(variant: SceneVariant, grasp: Grasp) -> Trial:
+    """:func:`try_grasp`, always simulated."""
     model = build_variant(variant)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
