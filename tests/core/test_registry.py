@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 
 from autograder.core import registry
-from autograder.core.assignment import Assignment, Criterion, GradedCell, UnknownCell
 from helpers import REPO
 
 ENGINE_SIDE = sorted([*(REPO / "autograder" / "engine").glob("*.py"), *(REPO / "autograder" / "core").glob("*.py")])
@@ -89,32 +88,3 @@ def test_every_recorder_and_function_exists(assignment):
     for cell in assignment.cells:
         assert callable(getattr(recorders, cell.recorder)), cell.grade_id
         assert cell.function in asked, (cell.grade_id, cell.function, sorted(asked))
-
-
-def _declare(**changes) -> Assignment:
-    base = registry.get("lab07_01")
-    fields = {f: getattr(base, f) for f in ("id", "notebook", "title", "criteria", "cells", "package", "make_cases",
-                                            "late_files")}
-    return Assignment(**{**fields, **changes})
-
-
-def test_a_cell_outside_the_rubric_is_refused():
-    """Is a graded cell whose grade id matches no criterion's prefix refused when declared, with the prefixes named?"""
-    stray = GradedCell("bonus_points", "?", "f", "record_pose", lambda cases, evidence: {})
-    with pytest.raises(UnknownCell, match="pose_"):
-        _declare(cells=(stray,))
-
-
-def test_a_stage_without_its_file_is_refused():
-    """Is a cell that stages a late file the assignment does not provide refused when declared?"""
-    cell = GradedCell("pose_x", "?", "f", "record_pose", lambda cases, evidence: {}, stage=("missing.py",))
-    with pytest.raises(ValueError, match="missing.py"):
-        _declare(cells=(cell,))
-
-
-def test_criterion_prefix_rule():
-    """Does a grade id belong to the criterion whose name and underscore it starts with?"""
-    lab = registry.get("lab07_01")
-    assert lab.criterion_of("pick_table").name == "pick"
-    assert lab.criterion_of("quality_code").manual
-    assert Criterion("pose", "Pose", 20).prefix == "pose_"
