@@ -18,6 +18,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from wheelhouse import offline
 
 from helpers import REPO
 
@@ -76,7 +77,8 @@ def _as_user(user: str, argv: list[str], timeout: float, **kwargs) -> subprocess
 
 @pytest.fixture(scope="module")
 def course():
-    """A copy of the course set up by scripts/setup.sh with Debian's own Python: (folder, setup run)."""
+    """A copy of the course set up by scripts/setup.sh with Debian's own Python, pip reading the run's wheelhouse:
+    (folder, setup run)."""
     assert STOCK_PYTHON.exists(), "this test needs Debian's or Ubuntu's own /usr/bin/python3"
     base = Path(tempfile.mkdtemp(prefix="grasplab-stock-", dir="/tmp"))  # pytest's own folders are root's only
     base.chmod(0o755)
@@ -90,7 +92,8 @@ def course():
             shutil.copy2(source, copy / name)
     env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "PYTHON"))}
     env["PATH"] = f"{STOCK_PYTHON.parent}:/usr/sbin:/sbin:/bin"  # python3 is the stock one
-    setup = subprocess.run(["./scripts/setup.sh"], cwd=copy, env=env, capture_output=True, text=True, timeout=1500)
+    setup = subprocess.run(["./scripts/setup.sh"], cwd=copy, env=offline(env), capture_output=True, text=True,
+                           timeout=1500)
     subprocess.run(["chmod", "-R", "a+rX", str(copy)], check=True)
     yield copy, setup
     shutil.rmtree(base, ignore_errors=True)

@@ -10,6 +10,7 @@ import textwrap
 
 import nbformat
 import pytest
+from wheelhouse import offline
 
 from autograder.core import registry
 
@@ -56,7 +57,7 @@ def test_release_alone_runs_the_solved_notebook(tmp_path, viewer):
     py = _venv_python(venv)
     env = {k: v for k, v in os.environ.items() if k not in {"PYTHONPATH", "GRASPLAB_COURSE_SECRET"}}
     subprocess.run([py, "-m", "pip", "install", "-q", "-r", "requirements.txt", "nbclient"],
-                   cwd=student, env=env, check=True)
+                   cwd=student, env=offline(env), check=True)  # the lock's files: what a student's pip would pick
     script = textwrap.dedent(f"""
         import json, nbformat
         from nbclient import NotebookClient

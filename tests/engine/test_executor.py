@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
+from wheelhouse import offline
 
 from autograder.core import registry
 from autograder.core.versions import grading_versions
@@ -168,7 +169,8 @@ def test_a_worker_with_another_bundle_is_refused(tmp_path, a_class):
 def test_a_worker_on_another_mujoco_is_refused(tmp_path, a_class):
     """Does a worker of this very checkout whose venv holds the other end of the MuJoCo range (.venv-range, made from
     environment.range.lock) refuse the task, and the grader stop with a message that names both MuJoCo versions?"""
-    made = subprocess.run(["./scripts/range.sh", "--venv"], cwd=REPO, capture_output=True, text=True, timeout=1200)
+    made = subprocess.run(["./scripts/range.sh", "--venv"], cwd=REPO, capture_output=True, text=True, timeout=1200,
+                          env=offline(dict(os.environ)))
     assert made.returncode == 0, made.stderr[-3000:]
     theirs = subprocess.run([str(REPO / ".venv-range/bin/python"), "-c", "import mujoco; print(mujoco.__version__)"],
                             capture_output=True, text=True, check=True).stdout.strip()
