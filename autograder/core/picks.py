@@ -21,7 +21,8 @@ from grasplab.scene import scene_ids
 from grasplab.sweep import LIFT_MIN, SLIP_RISE, failure_mode, gripper_geoms
 
 HOLD_S = 1.0  # s the judge simulates after a pick returns, with the commands the pick left
-REACH_POS_TOL = 0.005  # m: gripper_base this close to the grasp pose (and REACH_ANGLE_TOL) has reached it
+# gripper_base this close to a target pose has reached it: a pick's grasp pose, and move_to_pose's target
+REACH_POS_TOL = 0.005  # m
 REACH_ANGLE_TOL = 0.02  # rad
 ADVICE = {  # what to check next, per failure mode of grasplab.sweep.failure_mode
     "collided": "The gripper touched the table in {table_steps} simulation steps before your pick returned. Check "

@@ -16,6 +16,8 @@ from __future__ import annotations
 import hashlib
 import hmac
 import os
+from collections.abc import Callable
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -71,3 +73,23 @@ def case_seed(assignment: str, purpose: str, *, student: str | None = None) -> i
 def case_rng(assignment: str, purpose: str, *, student: str | None = None) -> np.random.Generator:
     """A random generator for one purpose of one student's hidden cases."""
     return np.random.default_rng(case_seed(assignment, purpose, student=student))
+
+
+def cached_cases(assignment: str, draw: Callable[[Callable[[str], np.random.Generator]], dict], *,
+                 maxsize: int) -> Callable[[str | None], dict]:
+    """An assignment's ``make_cases(student=None)``: ``draw(rng)`` for the student, kept for the ``maxsize`` latest
+    (student, secret) pairs, so that cases asked for again (by each judge of a grading) are drawn only once.
+
+    ``draw`` gets ``rng(purpose)``, the student's generator (:func:`case_rng`) for each purpose it draws; the student
+    is the current one (:func:`student_id`) when ``make_cases`` is called with None.
+    """
+
+    @lru_cache(maxsize=maxsize)
+    def drawn(student: str, secret: bytes) -> dict:
+        return draw(lambda purpose: case_rng(assignment, purpose, student=student))
+
+    def make_cases(student: str | None = None) -> dict:
+        """All hidden inputs of ``student`` (the current one, from the working directory, if None)."""
+        return drawn(student_id() if student is None else student, course_secret())
+
+    return make_cases

@@ -10,14 +10,13 @@ from __future__ import annotations
 import contextlib
 import io
 from dataclasses import asdict, replace
-from functools import lru_cache
 
 import mujoco
 import numpy as np
 
 from autograder.assignments.lab07_01 import reference
 from autograder.core.recording import get_state
-from autograder.core.secret import case_rng
+from autograder.core.secret import cached_cases
 from grasplab.variants import SceneVariant, build_variant, sample_variant
 
 ASSIGNMENT = "lab07_01"
@@ -124,11 +123,8 @@ def _metric_cases(rng) -> list[dict]:
     return [{"name": name, "variant": variant_dict(v), "state": get_state(m, d)} for name, v, m, d in states]
 
 
-@lru_cache(maxsize=8)
-def _cached(student: str | None, secret_marker: bytes) -> dict:
-    def rng(purpose: str):
-        return case_rng(ASSIGNMENT, purpose, student=student)
-
+def _draw(rng) -> dict:
+    """Every hidden input, each part drawn from its own purpose's generator ``rng(purpose)``."""
     return {
         "format": FORMAT,
         "pose": _pose_cases(rng("pose")),
@@ -140,9 +136,4 @@ def _cached(student: str | None, secret_marker: bytes) -> dict:
     }
 
 
-def make_cases(student: str | None = None) -> dict:
-    """All hidden inputs of ``student`` (the current one, from the working directory, if None)."""
-    from autograder.core.secret import course_secret, student_id
-
-    student = student_id() if student is None else student
-    return _cached(student, course_secret())
+make_cases = cached_cases(ASSIGNMENT, _draw, maxsize=8)

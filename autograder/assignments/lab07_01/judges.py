@@ -13,7 +13,7 @@ import numpy as np
 
 from autograder.assignments.lab07_01 import reference
 from autograder.assignments.lab07_01.recorders import CONTROL_SETTLE_STEPS, FORCE_SETTLE_STEPS
-from autograder.core.picks import LIFT_MIN, pick_outcomes, require_lift
+from autograder.core.picks import LIFT_MIN, REACH_ANGLE_TOL, REACH_POS_TOL, pick_outcomes, require_lift
 from autograder.core.recording import scene
 from autograder.core.replay import Replay, jaw_width, pad_normal_forces, replay
 from autograder.core.verdict import (
@@ -30,8 +30,6 @@ from grasplab.kinematics import quat_angle
 
 POS_TOL = 1e-3  # m, pose and width answers
 ANGLE_TOL = 0.01  # rad, orientation answers
-REACH_POS_TOL = 0.005  # m, move_to_pose must converge within this
-REACH_ANGLE_TOL = 0.02  # rad
 WIDTH_TOL = 0.002  # m, set_gripper_width
 FORCE_REL_TOL = 0.10  # grip force within 10 % of the command
 DOWN_QUATS = (np.array([0.0, 1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0, 0.0]))  # jaw is symmetric

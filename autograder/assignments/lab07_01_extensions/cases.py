@@ -1,15 +1,14 @@
 """Hidden inputs of the extensions assignment for one student: plain JSON, drawn from the course secret.
 
-Like :mod:`autograder.casegen`, cases hold inputs only (objects, grasps, states, wrench sets),
-never the expected answers; the judge recomputes those with the oracles. Some inputs are chosen
-with an oracle's help, e.g. slippery objects are kept only if the main lab's open-loop pick
-really drops them, and feasibility grasps only where the verdict does not flip within 3 mm.
+Like :mod:`autograder.assignments.lab07_01.cases`, cases hold inputs only (objects, grasps, states,
+wrench sets), never the expected answers; the judge recomputes those with the oracles. Some inputs
+are chosen with an oracle's help, e.g. slippery objects are kept only if the main lab's open-loop
+pick really drops them, and feasibility grasps only where the verdict does not flip within 3 mm.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
-from functools import lru_cache
 
 import mujoco
 import numpy as np
@@ -19,7 +18,7 @@ from autograder.assignments.lab07_01.cases import variant_dict
 from autograder.assignments.lab07_01_extensions import reference as reference_ext
 from autograder.assignments.lab07_01_extensions.oracles import closure, reactive, synthesis
 from autograder.core.recording import get_state
-from autograder.core.secret import case_rng
+from autograder.core.secret import cached_cases
 from grasplab.grasps import Contact
 from grasplab.variants import SceneVariant, build_variant, sample_variant
 
@@ -163,11 +162,8 @@ def _reactive_cases(rng) -> dict:
     return {"slip": _slip_states(rng), "holds": slippery, "gentle": grippy}
 
 
-@lru_cache(maxsize=4)
-def _cached(student: str, secret_marker: bytes) -> dict:
-    def rng(purpose: str):
-        return case_rng(ASSIGNMENT, purpose, student=student)
-
+def _draw(rng) -> dict:
+    """Every hidden input, each part drawn from its own purpose's generator ``rng(purpose)``."""
     return {
         "format": FORMAT,
         "synthesis": _synthesis_objects(rng("synthesis")),
@@ -178,9 +174,4 @@ def _cached(student: str, secret_marker: bytes) -> dict:
     }
 
 
-def make_cases(student: str | None = None) -> dict:
-    """All hidden inputs of ``student`` (the current one, from the working directory, if None)."""
-    from autograder.core.secret import course_secret, student_id
-
-    student = student_id() if student is None else student
-    return _cached(student, course_secret())
+make_cases = cached_cases(ASSIGNMENT, _draw, maxsize=4)

@@ -1,10 +1,10 @@
 """Reference solutions of the extensions assignment, as its instructor notebook's solution cells hold them.
 
 Instructor-only. ``### BEGIN/END SOLUTION`` mark what ``nbgrader generate_assignment`` removes
-from the student release; ``tests/test_reference_ext.py`` checks that the notebook's cells and
-this module say the same. The hidden tests never run these functions on a student's behalf:
-they use the oracles in :mod:`autograder.synthesis`, :mod:`autograder.perception`,
-:mod:`autograder.closure` and :mod:`autograder.reactive`, and the main lab's reference
+from the student release; ``tests/assignments/lab07_01_extensions/test_ext_notebook.py`` checks
+that the notebook's cells and this module say the same. The hidden tests never run these functions
+on a student's behalf: they use the oracles of :mod:`autograder.assignments.lab07_01_extensions.oracles`
+(``synthesis``, ``perception``, ``closure`` and ``reactive``), and the main lab's reference
 controller.
 """
 

@@ -1,11 +1,12 @@
 """Grasp stability in simulation: the closure of a held grasp, and the push that makes it slip.
 
-The wrench-cone mathematics is the reference solution (:mod:`autograder.reference_ext`): a
-contact at ``p`` with inward unit normal ``n`` and friction ``mu`` pushes with any force of its
-cone, linearized into ``m`` edges ``n + mu (cos a t1 + sin a t2)``; an edge's wrench is
-``[f, (p - c) x f / L]``; the grasp is force closure when the origin lies strictly inside the
-hull of all edge wrenches, and the Ferrari-Canny L1 epsilon is the distance from the origin to
-the nearest facet. This module measures what that number should predict.
+The wrench-cone mathematics is the reference solution
+(:mod:`autograder.assignments.lab07_01_extensions.reference`): a contact at ``p`` with inward unit
+normal ``n`` and friction ``mu`` pushes with any force of its cone, linearized into ``m`` edges
+``n + mu (cos a t1 + sin a t2)``; an edge's wrench is ``[f, (p - c) x f / L]``; the grasp is force
+closure when the origin lies strictly inside the hull of all edge wrenches, and the Ferrari-Canny
+L1 epsilon is the distance from the origin to the nearest facet. This module measures what that
+number should predict.
 """
 
 from __future__ import annotations

@@ -3,8 +3,8 @@
 Synthesis objects are boxes with one long side (up to 13 cm, wider than the jaw opens), upright
 cylinders and capsules, turned by any yaw, heavier and more slippery than the main lab's boxes,
 so that a careless grasp fails where a good one holds. A trial runs the main lab's reference
-controller through :func:`autograder.reference_ext.execute_grasp`; the student's code only
-chooses the grasp.
+controller through :func:`autograder.assignments.lab07_01_extensions.reference.execute_grasp`;
+the student's code only chooses the grasp.
 """
 
 from __future__ import annotations
