@@ -72,8 +72,9 @@ def test_file(name: str) -> str:
 FAST_FILES = [test_file(f"{name}.py") for name in (
     "test_judge", "test_boundaries", "test_reapply", "test_oracles", "test_ext_judge", "test_closure",
     "test_synthesis", "test_reactive", "test_perception", "test_intake", "test_assemble", "test_quality",
-    "test_export", "test_replay", "test_recording", "test_registry", "test_mutants", "test_attack_probes",
-    "test_outputs", "test_sweep", "test_secret", "test_lms", "test_confine", "test_budget", "test_worker")]
+    "test_export", "test_replay", "test_picks", "test_recording", "test_registry", "test_mutants",
+    "test_attack_probes", "test_outputs", "test_sweep", "test_secret", "test_lms", "test_confine", "test_budget",
+    "test_worker")]
 FAST_SELECTION = [*FAST_FILES, "-m", "not slow and not browser", "-p", "no:cacheprovider"]
 WHOLE_MARKS = "not browser"
 # What the staged copy of the tests needs beside the two packages.
@@ -112,11 +113,12 @@ MODULES: dict[str, Module] = {
     "export": Module(("grasplab/export.py",), ("test_export.py", "test_handout.py")),
     "lms": Module(("autograder/engine/lms.py",), ("test_lms.py", "test_assemble.py", "test_feedback.py")),
     "replay": Module(("autograder/core/replay.py",),
-                     ("test_replay.py", "test_judge.py", "test_recording.py", "test_ext_judge.py", "test_viewer.py",
-                      "test_sandbox.py", "test_adversarial.py", "test_mutants.py")),
+                     ("test_replay.py", "test_picks.py", "test_judge.py", "test_recording.py", "test_ext_judge.py",
+                      "test_viewer.py", "test_sandbox.py", "test_adversarial.py", "test_mutants.py")),
     "picks": Module(("autograder/core/picks.py",),
-                    ("test_replay.py", "test_judge.py", "test_recording.py", "test_ext_judge.py", "test_validate.py",
-                     "test_sweep.py", "test_inkernel.py", "test_sandbox.py", "test_adversarial.py", "test_mutants.py")),
+                    ("test_picks.py", "test_replay.py", "test_judge.py", "test_recording.py", "test_ext_judge.py",
+                     "test_validate.py", "test_sweep.py", "test_inkernel.py", "test_sandbox.py", "test_adversarial.py",
+                     "test_mutants.py")),
     "confine": Module(("autograder/engine/confine.py",),
                       ("test_confine.py", "test_worker.py", "test_confine_e2e.py", "test_ext_notebook.py",
                        "test_mutants.py")),
