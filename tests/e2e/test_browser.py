@@ -37,7 +37,7 @@ from helpers import REPO
 LAB = registry.get("lab07_01")
 NOTEBOOK, RELEASE, SUBMISSIONS = LAB.notebook, LAB.release, LAB.demo_dir
 
-pytestmark = [pytest.mark.browser, pytest.mark.slow]
+pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(3600)]
 
 SELF_CHECKS = ("pose_selfcheck", "control_selfcheck", "pick_selfcheck", "metrics_selfcheck", "side_selfcheck",
                "slip_check")
@@ -48,7 +48,8 @@ STUB_REACHED = {"pose_selfcheck": "generate_top_grasp", "control_selfcheck": "Gr
 FRAME_CELLS = ("pose_render", "pick_filmstrip", "side_filmstrip")  # each draws the student's own grasp
 QUALITY = "quality_code"
 GRADED = ("alice_perfect", "bob_top_grasp_only")
-RUN_TIMEOUT = 900.0  # s for a whole notebook: OSMesa renders on a shared 2-core machine
+RUN_TIMEOUT = 1200.0  # s for a whole notebook: OSMesa renders on a shared 2-core machine
+PAGE_TIMEOUT = 300.0  # s for a page to load or answer one action: a bound for a hang, not a speed
 
 
 def _update_docs(shot, name: str) -> None:
@@ -109,7 +110,8 @@ def test_solved_notebook_runs_in_jupyterlab_with_frames_and_passing_self_checks(
     finally:
         save_png(driver.get_screenshot_as_png(), artifacts / "student-notebook-end.png")
 
-    assert not [i for i, c in enumerate(state) if c.code and c.count is None], "Run All stopped before the end"
+    unrun = [ids[i] or f"cell {i}" for i, c in enumerate(state) if c.code and c.count is None]
+    assert not unrun, f"Run All left these code cells unrun: {unrun}"
     assert sum(c.images for c in state) >= 4, "the scene, the grasp frames and both filmstrips should show as <img>"
     for name in FRAME_CELLS:
         assert state[ids.index(name)].images >= 1, f"{name} shows no image"
@@ -275,7 +277,7 @@ def test_formgrader_shows_code_quality_and_saves_a_manual_score(graded_class, tm
         driver.get(lab.address(f"formgrader/submissions/{submission_id}/"))
         wait_for(lambda: driver.execute_script(
             "return window.formgrader && formgrader.grades.loaded && formgrader.comments.loaded"),
-            timeout=120, what="formgrader to load the submission's grades and comments")
+            timeout=PAGE_TIMEOUT, what="formgrader to load the submission's grades and comments")
         page_errors = [e["message"] for e in driver.get_log("browser")
                        if e["level"] == "SEVERE" and not _offline_mathjax(e["message"])]
         assert page_errors == [], f"formgrader's page reported errors: {page_errors}"
@@ -289,7 +291,7 @@ def test_formgrader_shows_code_quality_and_saves_a_manual_score(graded_class, tm
         box.click()
         box.send_keys(Keys.CONTROL, "a")
         box.send_keys(f"{new_score:g}", Keys.TAB)  # leaving the box saves it
-        wait_for(lambda: _quality_grade(root, student)[0] == new_score, timeout=60,
+        wait_for(lambda: _quality_grade(root, student)[0] == new_score, timeout=PAGE_TIMEOUT,
                  what=f"the gradebook to hold Code Quality {new_score:g}")
         assert float(box.get_attribute("value")) == new_score
         save_png(driver.get_screenshot_as_png(), artifacts / "formgrader.png")
@@ -316,11 +318,12 @@ def test_feedback_page_renders_in_chromium(graded_class, tmp_path, artifacts):
     page = graded_class.out / "feedback" / "bob_top_grasp_only.html"
     with chromium(tmp_path / "chromium-profile", width=1100, height=1000) as driver:
         driver.get(page.as_uri())
-        body = wait_for(lambda: driver.find_element(By.TAG_NAME, "body").text, timeout=60, what="the feedback page")
+        body = wait_for(lambda: driver.find_element(By.TAG_NAME, "body").text, timeout=PAGE_TIMEOUT,
+                        what="the feedback page")
         images = wait_for(lambda: [i for i in driver.find_elements(By.TAG_NAME, "img")
                                    if driver.execute_script("return arguments[0].complete && "
                                                             "arguments[0].naturalWidth > 0", i)],
-                          timeout=60, what="the feedback's frames to load")
+                          timeout=PAGE_TIMEOUT, what="the feedback's frames to load")
         # The whole page in one picture, up to a height a README can show.
         height = driver.execute_script("return document.documentElement.scrollHeight")
         driver.set_window_size(1100, min(int(height) + 150, 4000))
@@ -341,7 +344,7 @@ def test_feedback_frames_are_close_ups_with_contact_forces(graded_class, tmp_pat
         frames = wait_for(lambda: [i for i in driver.find_elements(By.CSS_SELECTOR, "img[alt='your grasp frames']")
                                    if driver.execute_script("return arguments[0].complete && "
                                                             "arguments[0].naturalWidth > 0", i)],
-                          timeout=60, what="the feedback's grasp frames to load")
+                          timeout=PAGE_TIMEOUT, what="the feedback's grasp frames to load")
         assert len(frames) >= 2, "the feedback should show the pick's and the side grasp's filmstrips"
         driver.execute_script("arguments[0].scrollIntoView({block: 'start'})", frames[1])
         png = driver.get_screenshot_as_png()

@@ -22,11 +22,12 @@ import browser_support
 from browser_support import chromium, chromium_installed, jupyter_lab, save_png, wait_for  # noqa: F401
 from helpers import REPO
 
-pytestmark = [pytest.mark.browser, pytest.mark.slow]
+pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(3600)]
 
 # Everything but loopback goes to a proxy on a port where nothing listens: the browser is offline.
 OFFLINE_FLAGS = ("--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=127.0.0.1;localhost")
 NOTEBOOK = "pick_view.ipynb"
+PAGE_TIMEOUT = 300.0  # s for the page or the kernel to answer one gesture: a bound for a hang, not a speed
 PICK = '''\
 import grasplab
 from autograder.assignments.lab07_01 import reference
@@ -84,22 +85,12 @@ def _off_server(driver, port: int) -> list[str]:
             and (urlparse(u).hostname, urlparse(u).port) != ("127.0.0.1", port)]
 
 
-def _run_all(driver, *, timeout: float = 600.0) -> None:
-    """Run → Run All Cells, asked again if no cell has started 30 s later (a click JupyterLab dropped),
-    then wait until both cells have run and the kernel is idle."""
-    from browser_support import Timeout
-    from lab_page import cells, kernel_status, menu_command
+def _run_all(driver, *, timeout: float = 900.0) -> None:
+    """Run → Run All Cells, then check that both cells ran and the kernel is idle."""
+    from lab_page import run_and_wait
 
-    for attempt in range(3):
-        menu_command(driver, "Run", "runmenu:run-all")
-        try:
-            wait_for(lambda: any(c.running or c.count for c in cells(driver)), timeout=30, what="a cell to start")
-            break
-        except Timeout:
-            if attempt == 2:
-                raise
-    wait_for(lambda: all(c.count for c in cells(driver)) and kernel_status(driver) == "idle", timeout=timeout,
-             what="both cells to run and the kernel to be idle", poll=1.0)
+    state = run_and_wait(driver, "Run", "runmenu:run-all", timeout=timeout)
+    assert all(c.count for c in state), f"Run All left cells unrun: {[c.prompt for c in state]}"
 
 
 def test_timeline_slider_and_3d_view_work_offline(tmp_path, artifacts, monkeypatch):
@@ -125,7 +116,7 @@ def test_timeline_slider_and_3d_view_work_offline(tmp_path, artifacts, monkeypat
             save_png(driver.get_screenshot_as_png(), artifacts / "pick-view-run.png")
         hide_left_sidebar(driver)
         before = wait_for(lambda: (p := _page(driver)) and p["state"] == "ready" and p["frame"] and p,
-                          timeout=120, what="the timeline's frame and a ready 3D view")
+                          timeout=PAGE_TIMEOUT, what="the timeline's frame and a ready 3D view")
         assert before["canvas"] == 1 and before["step"] == "0"
         box = driver.find_element(By.CSS_SELECTOR, TIMELINE)
         driver.execute_script("arguments[0].scrollIntoView({block: 'start'});", box)
@@ -134,7 +125,7 @@ def test_timeline_slider_and_3d_view_work_offline(tmp_path, artifacts, monkeypat
         ActionChains(driver).drag_and_drop_by_offset(handle, 260, 0).perform()
         moved = wait_for(lambda: (p := _page(driver)) and p["frame"] != before["frame"] and p["step"] not in ("", "0")
                          and p["readout"] != before["readout"] and p,
-                         timeout=60, what="the frame, readout and 3D pose to follow the slider")
+                         timeout=PAGE_TIMEOUT, what="the frame, readout and 3D pose to follow the slider")
         timeline_shot = save_png(box.screenshot_as_png, artifacts / "pick-timeline.png")
 
         canvas = box.find_element(By.CSS_SELECTOR, ".grasplab-view3d canvas")
@@ -142,12 +133,12 @@ def test_timeline_slider_and_3d_view_work_offline(tmp_path, artifacts, monkeypat
         still = canvas.screenshot_as_png
         ActionChains(driver).move_to_element(canvas).click_and_hold().move_by_offset(140, 40).release().perform()
         orbited = wait_for(lambda: (p := _page(driver)) and abs(p["azimuth"] - moved["azimuth"]) > 5 and p["sent"]
-                           and p, timeout=30, what="the 3D view to orbit under the drag and send its camera")
+                           and p, timeout=PAGE_TIMEOUT, what="the 3D view to orbit under the drag and send its camera")
         assert canvas.screenshot_as_png != still, "the 3D view should look different from the new angle"
         view_shot = save_png(canvas.screenshot_as_png, artifacts / "pick-3d-view.png")
 
         sent = wait_for(lambda: (folder / "camera.json").is_file() and json.loads((folder / "camera.json").read_text()),
-                        timeout=30, what="the kernel to receive the camera after the drag")
+                        timeout=PAGE_TIMEOUT, what="the kernel to receive the camera after the drag")
         assert abs(sent["azimuth"] - orbited["azimuth"]) < 0.2
         assert _off_server(driver, lab.port) == []
         assert "grip force" in moved["readout"] and "object height" in moved["readout"]

@@ -77,15 +77,17 @@ def chromium_installed() -> None:
 
 
 
-def wait_for(condition: Callable[[], T | None], *, timeout: float, what: str, poll: float = 0.25) -> T:
-    """Poll ``condition`` until it returns something truthy and return that; raise :class:`Timeout` naming ``what``."""
+def wait_for(condition: Callable[[], T | None], *, timeout: float, what: str, poll: float = 0.25,
+             detail: Callable[[], str] | None = None) -> T:
+    """Poll ``condition`` until it returns something truthy and return that; raise :class:`Timeout` naming ``what``
+    (and, with ``detail``, what it returns then: the state that was found instead)."""
     deadline = time.monotonic() + timeout
     while True:
         value = condition()
         if value:
             return value
         if time.monotonic() > deadline:
-            raise Timeout(f"waited {timeout:g} s for {what}")
+            raise Timeout(f"waited {timeout:g} s for {what}" + (f"; found {detail()}" if detail else ""))
         time.sleep(poll)
 
 
@@ -162,7 +164,7 @@ class JupyterLab:
         """
         driver.get(self.url("lab"))
         wait_for(lambda: [c for c in driver.get_cookies() if c["name"].startswith("username-") and c["path"] == "/"],
-                 timeout=60, what="JupyterLab's login cookie")
+                 timeout=300, what="JupyterLab's login cookie")
 
     def api(self, path: str) -> dict | list:
         """GET a JSON endpoint of the server, e.g. ``api/kernels``."""
@@ -192,7 +194,7 @@ def _answers(lab: JupyterLab) -> bool:
 
 @contextlib.contextmanager
 def jupyter_lab(root: Path, state: Path, *, cwd: Path | None = None, env: dict[str, str] | None = None,
-                drop_env: tuple[str, ...] = (), timeout: float = 120.0) -> Iterator[JupyterLab]:
+                drop_env: tuple[str, ...] = (), timeout: float = 300.0) -> Iterator[JupyterLab]:
     """Run JupyterLab 4 on a free localhost port with a fresh token, serving ``root``.
 
     ``state`` receives the server's private config, runtime and settings folders and its log.
@@ -215,7 +217,8 @@ def jupyter_lab(root: Path, state: Path, *, cwd: Path | None = None, env: dict[s
     argv = [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ServerApp.ip=127.0.0.1",
             f"--ServerApp.port={port}", "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",
             f"--ServerApp.root_dir={root}", "--ServerApp.open_browser=False", "--LabApp.news_url=",
-            "--ServerApp.shutdown_no_activity_timeout=1800", "--MappingKernelManager.cull_idle_timeout=0"]
+            "--ServerApp.shutdown_no_activity_timeout=1800", "--MappingKernelManager.cull_idle_timeout=0",
+            "--LabApp.expose_app_in_browser=True"]  # window.jupyterapp: lab_page reads the session's own state
     if os.geteuid() == 0:
         argv.append("--ServerApp.allow_root=True")  # CI containers run as root
     with log.open("w", encoding="utf-8") as sink:
@@ -243,6 +246,7 @@ def chromium(profile: Path, *, width: int = 1280, height: int = 1000) -> Iterato
     options.binary_location = str(CHROMIUM)
     for flag in (*CHROMIUM_FLAGS, f"--user-data-dir={profile}", f"--window-size={width},{height}"):
         options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})  # console.log too, for failure messages
     service = Service(executable_path=str(CHROMEDRIVER), log_output=str(profile.parent / f"{profile.name}.log"))
     driver = webdriver.Chrome(service=service, options=options)
     driver_pid = service.process.pid
