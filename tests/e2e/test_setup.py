@@ -22,7 +22,9 @@ from wheelhouse import offline
 
 from helpers import REPO
 
-pytestmark = pytest.mark.slow
+# The module's fixture runs setup.sh (up to 1500 s) and a test grades the class twice (up to 900 s each): the limit
+# of each test is above what it may spend, so that a slow step fails with its own message, not pytest-timeout's.
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(3600)]
 
 STOCK_PYTHON = Path("/usr/bin/python3")
 USER = "grasplab-student"
@@ -199,7 +201,10 @@ STUDENT_BROWSER_TESTS = [
 ]
 
 
-@pytest.mark.timeout(1800)  # above the inner run's own limit, so that a slow inner run reports what it printed
+STUDENT_BROWSER_TIMEOUT = 3000  # s for both: each may take up to test_browser's own limits on a loaded machine
+
+
+@pytest.mark.timeout(STUDENT_BROWSER_TIMEOUT + 600)  # above the inner run's: a slow inner run says what it printed
 def test_the_student_browser_tests_pass_for_an_ordinary_user(course, open_tmp):
     """Run by an ordinary user from the stock Python's .venv, do the student's browser tests (JupyterLab and
     Chromium started by that user: the solved notebook with its frames, the blank release) pass?"""
@@ -210,11 +215,11 @@ def test_the_student_browser_tests_pass_for_an_ordinary_user(course, open_tmp):
            "LANG": "C.UTF-8", "TMPDIR": str(open_tmp)}
     try:
         proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                               *STUDENT_BROWSER_TESTS], cwd=copy, env=env, timeout=1500)
+                               *STUDENT_BROWSER_TESTS], cwd=copy, env=env, timeout=STUDENT_BROWSER_TIMEOUT)
     except subprocess.TimeoutExpired as late:
         printed = [(text.decode() if isinstance(text, bytes) else text or "") for text in (late.stdout, late.stderr)]
-        pytest.fail(f"the ordinary user's browser tests did not finish in 1500 s; they printed:\n{printed[0][-3000:]}"
-                    f"\n{printed[1][-2000:]}")
+        pytest.fail(f"the ordinary user's browser tests did not finish in {STUDENT_BROWSER_TIMEOUT} s; they printed:\n"
+                    f"{printed[0][-3000:]}\n{printed[1][-2000:]}")
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     summary = proc.stdout.strip().splitlines()[-1]
     assert re.fullmatch(rf"=* ?{len(STUDENT_BROWSER_TESTS)} passed in .*", summary), summary  # none skipped or failed

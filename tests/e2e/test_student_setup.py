@@ -14,7 +14,9 @@ from wheelhouse import offline
 
 from autograder.core import registry
 
-pytestmark = pytest.mark.slow
+# A venv, the release's requirements and the whole notebook (up to 600 s a cell): more than pytest's default limit
+# on a loaded machine.
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(3600)]
 
 LAB = registry.get("lab07_01")
 NOTEBOOK, RELEASE = LAB.notebook, LAB.release

@@ -29,7 +29,7 @@ KERNEL = textwrap.dedent('''
     if pid == 0:
         stopped = [] if mode == "awake" else kernel._stop_others(False)
         if mode == "threads":
-            threading.Thread(target=time.sleep, args=(3,), daemon=True).start()
+            threading.Thread(target=threading.Event().wait, daemon=True).start()  # alive until the exit
         evidence = {"marker": mode} if mode != "huge" else {"x": "y" * (@MAX@ + 10)}
         frame = json.dumps({"run": run, "evidence": evidence}).encode()
         try:
@@ -50,11 +50,11 @@ def _send(tmp_path, mode: str, *, window: set[str] | None = None, attach_to_send
     channel = channel or Channel(tmp_path / "records", sandboxed=False)
     proc = subprocess.Popen([sys.executable, "-c", KERNEL, str(channel.path), mode], stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, text=True, cwd=REPO)  # -c imports autograder from the cwd
-    stranger = None if attach_to_sender else subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    stranger = None if attach_to_sender else subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
     channel.attach(proc.pid if stranger is None else stranger.pid)
     channel.open({"pick"} if window is None else window)
     try:
-        out, _ = proc.communicate("go\n", timeout=60)
+        out, _ = proc.communicate("go\n", timeout=600)  # a bound for a hang: a loaded machine takes seconds
     finally:
         if stranger is not None:
             stranger.kill()
@@ -122,16 +122,29 @@ def test_an_oversized_record_is_refused(tmp_path, channel):
 def test_waking_resumes_what_a_refused_sender_stopped(tmp_path, channel):
     """When the grader wakes the sandbox (as it does before refusing a record), are stopped processes running
     again?"""
-    proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
     try:
         channel.attach(proc.pid)
         os.kill(proc.pid, signal.SIGSTOP)
-        time.sleep(0.2)
+        assert _state_becomes(proc.pid, {"T"}), "SIGSTOP did not stop the process"
         channel.wake()
-        time.sleep(0.2)
-        with open(f"/proc/{proc.pid}/stat") as f:
-            state = f.read().rsplit(")", 1)[1].split()[0]
-        assert state in ("S", "R")
+        assert _state_becomes(proc.pid, {"S", "R"}), f"the process is still {_state(proc.pid)!r} after the wake"
     finally:
         proc.kill()
         proc.wait()
+
+
+def _state(pid: int) -> str:
+    """The process's state letter from /proc: 'R', 'S', 'T' (stopped), ..."""
+    with open(f"/proc/{pid}/stat") as f:
+        return f.read().rsplit(")", 1)[1].split()[0]
+
+
+def _state_becomes(pid: int, states: set[str], timeout: float = 60.0) -> bool:
+    """Does the process reach one of ``states`` within ``timeout`` s (a bound for a hang on a loaded machine)?"""
+    deadline = time.monotonic() + timeout
+    while _state(pid) not in states:
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.01)
+    return True

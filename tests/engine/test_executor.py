@@ -25,7 +25,10 @@ from autograder.core.versions import grading_versions
 from autograder.engine import executor
 from helpers import REPO, open_folder
 
-pytestmark = pytest.mark.slow
+# Each test grades the class once or twice (up to 1500 s each, below): the file's limit is above their sum, so that
+# a slow run fails with its own message, not pytest-timeout's.
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(3600)]
+STARTUP_TIMEOUT = 600.0  # s for the scheduler or a worker to start: a bound for a hang, not a speed
 
 LAB = registry.get("lab07_01")
 DASK = Path(sys.executable).parent / "dask"
@@ -41,11 +44,21 @@ class Cluster:
         self.scheduler = subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0",
                                            "--scheduler-file", str(self.file), "--no-dashboard"], env=self.env,
                                           stdout=subprocess.DEVNULL, stderr=open(base / "scheduler.log", "w"))
-        deadline = time.monotonic() + 60
-        while not self.file.exists() and time.monotonic() < deadline:
-            time.sleep(0.2)
-        self.address = json.loads(self.file.read_text())["address"]
+        self.address = self._address(base)
         self.workers: list[subprocess.Popen] = []
+
+    def _address(self, base: Path) -> str:
+        """The scheduler's address from its file, once the file is whole (it is written in place, not renamed)."""
+        deadline = time.monotonic() + STARTUP_TIMEOUT
+        while True:
+            try:
+                return json.loads(self.file.read_text())["address"]
+            except (OSError, ValueError, KeyError):
+                pass
+            if self.scheduler.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"the scheduler wrote no address to {self.file.name} (exit status "
+                                   f"{self.scheduler.poll()}):\n" + (base / "scheduler.log").read_text()[-3000:])
+            time.sleep(0.2)
 
     def add_worker(self, name: str, root: Path | None = None, dask: Path = DASK) -> subprocess.Popen:
         env = dict(self.env, PYTHONPATH=str(root or self.root))
@@ -59,8 +72,8 @@ class Cluster:
     def wait_for(self, n: int) -> None:
         from distributed import Client
 
-        with Client(self.address, timeout="30s") as client:
-            client.wait_for_workers(n, timeout=120)
+        with Client(self.address, timeout=f"{STARTUP_TIMEOUT:g}s") as client:
+            client.wait_for_workers(n, timeout=STARTUP_TIMEOUT)
 
     def close(self) -> None:
         for process in [*self.workers, self.scheduler]:
@@ -128,9 +141,10 @@ def test_a_lost_worker_loses_no_grade_and_writes_none_twice(cluster, a_class, lo
     same grades as the local pool?"""
     out = tmp_path / "out"
     run = _grade(a_class, out, "--scheduler", cluster.address, wait=False)
-    deadline = time.monotonic() + 600
-    while len(list((out / "results").glob("*.json"))) < 3 and time.monotonic() < deadline:
+    deadline = time.monotonic() + 1500
+    while len(list((out / "results").glob("*.json"))) < 3 and run.poll() is None and time.monotonic() < deadline:
         time.sleep(0.2)
+    assert run.poll() is None, f"the grade run ended before a worker was lost: {run.communicate()[1][-3000:]}"
     victim = cluster.workers[0]
     os.killpg(victim.pid, signal.SIGKILL)
     cluster.add_worker("w3")
