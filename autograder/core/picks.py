@@ -10,15 +10,14 @@ from __future__ import annotations
 import contextlib
 from dataclasses import dataclass, field
 
-import mujoco
 import numpy as np
 
 from autograder.core.recording import scene
-from autograder.core.replay import pad_normal_forces, replay
+from autograder.core.replay import Replay, pad_normal_forces, replay
 from autograder.core.verdict import Fail, value_of
 from grasplab.kinematics import quat_angle
 from grasplab.scene import scene_ids
-from grasplab.sweep import LIFT_MIN, SLIP_RISE, failure_mode, gripper_geoms
+from grasplab.sweep import LIFT_MIN, SLIP_RISE, failure_mode
 
 HOLD_S = 1.0  # s the judge simulates after a pick returns, with the commands the pick left
 # gripper_base this close to a target pose has reached it: a pick's grasp pose, and move_to_pose's target
@@ -59,7 +58,7 @@ class PickOutcome:
 
 @dataclass(frozen=True)
 class PickWatch:
-    """What the judge sees of a pick's own steps (before the hold), measured on a second replay of its commands.
+    """What the judge sees of a pick's own steps (before the hold), measured while it replays them.
 
     Attributes:
         peak_rise: m, the highest the object rose above its start.
@@ -119,14 +118,14 @@ def replayed_picks(picks: list, evidence, name: str = "execute_pick") -> list[Pi
                 or len(trace["checkpoints"]) != 1:
             raise Fail(f"{name} was not run once: the evidence is inconsistent")
         model, start = scene(case)
-        rep = replay(case, trace, {0: int(round(HOLD_S / model.opt.timestep))})
+        rep = replay(case, trace, {0: int(round(HOLD_S / model.opt.timestep))}, watch=True)
         returned = value_of(rep.calls[0], name)
         ids = scene_ids(rep.model)
         start_z = float(start.xpos[ids.object_body, 2])
         end_z = float(rep.snapshots[0].xpos[ids.object_body, 2])
         hold = rep.object_z[rep.student_steps:]
         lifted = end_z - start_z >= LIFT_MIN  # the rise, as the sweep's failure_mode and require_lift read it
-        seen = PickWatch(end_z - start_z, 0, True) if lifted else watch_pick(case, trace)
+        seen = PickWatch(end_z - start_z, 0, True) if lifted else watch_pick(case, rep)
         outcomes.append(PickOutcome(
             returned=returned, start_z=start_z, end_z=end_z,
             min_hold_z=float(hold.min()) if len(hold) else -np.inf,
@@ -137,28 +136,24 @@ def replayed_picks(picks: list, evidence, name: str = "execute_pick") -> list[Pi
     return outcomes
 
 
-def watch_pick(case: dict, trace: dict) -> PickWatch:
-    """Replay the pick's own steps of ``trace`` (one that :func:`replayed_picks` has replayed without divergence)
-    and watch what the sweep's classifier needs: the object's peak, the gripper on the table, the grasp reached."""
-    model, data = scene(case)
-    ctrl = np.asarray(trace["ctrl"], dtype=float).reshape(-1, model.nu)
-    ids = scene_ids(model)
-    is_gripper = np.zeros(model.ngeom, dtype=bool)
-    is_gripper[gripper_geoms(model)] = True
+def watch_pick(case: dict, rep: Replay) -> PickWatch:
+    """What the sweep's classifier needs of the pick's own steps, read from ``rep`` (a replay of them, made with
+    ``watch=True``): the object's peak, the steps with the gripper on the table, whether the grasp was reached."""
+    seen = rep.watch
+    n = len(seen.gripper_on_table)
+    start_z = seen.object_start_z
+    peak = max([start_z, *rep.object_z[:n].tolist()])
     grasp = np.asarray(case["grasp"], dtype=float)
-    start_z = peak = float(data.xpos[ids.object_body, 2])
-    table_steps, reached = 0, False
-    for row in ctrl:
-        data.ctrl[:] = row
-        mujoco.mj_step(model, data)
-        peak = max(peak, float(data.xpos[ids.object_body, 2]))
-        if data.ncon:
-            a, b = data.contact.geom[:, 0], data.contact.geom[:, 1]
-            on_table = ((a == ids.table_geom) & is_gripper[b]) | ((b == ids.table_geom) & is_gripper[a])
-            table_steps += bool(on_table.any())
-        if not reached and np.linalg.norm(data.xpos[ids.gripper_body] - grasp[:3]) <= REACH_POS_TOL:
-            reached = quat_angle(data.xquat[ids.gripper_body], grasp[3:]) <= REACH_ANGLE_TOL
-    return PickWatch(peak - start_z, table_steps, reached)
+    return PickWatch(peak - start_z, int(np.count_nonzero(seen.gripper_on_table)),
+                     _reached(seen.gripper_pos, seen.gripper_quat, grasp))
+
+
+def _reached(positions: np.ndarray, quats: np.ndarray, grasp: np.ndarray) -> bool:
+    """Whether in any step gripper_base (``positions`` (n, 3) m, ``quats`` (n, 4)) was within REACH_POS_TOL and
+    REACH_ANGLE_TOL of ``grasp`` (7,). Each step near enough is decided by the same norm as one step alone."""
+    near = np.linalg.norm(positions - grasp[:3], axis=1) <= REACH_POS_TOL * (1 + 1e-9)
+    return any(np.linalg.norm(positions[i] - grasp[:3]) <= REACH_POS_TOL
+               and quat_angle(quats[i], grasp[3:]) <= REACH_ANGLE_TOL for i in np.flatnonzero(near))
 
 
 def describe_object(variant: dict) -> str:

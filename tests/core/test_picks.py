@@ -14,6 +14,7 @@ import pytest
 from autograder.assignments.lab07_01 import reference
 from autograder.assignments.lab07_01.cases import variant_dict
 from autograder.core import picks as picks_mod
+from autograder.core import replay as replay_mod
 from autograder.core.picks import (
     HOLD_S,
     PickOutcome,
@@ -24,10 +25,12 @@ from autograder.core.picks import (
     require_lift,
     watch_pick,
 )
-from autograder.core.recording import get_state, record_picks, scene
+from autograder.core.recording import Recorder, get_state, record_picks, scene
+from autograder.core.replay import replay
 from autograder.core.verdict import Fail
+from grasplab.kinematics import quat_angle
 from grasplab.scene import scene_ids
-from grasplab.sweep import LIFT_MIN
+from grasplab.sweep import LIFT_MIN, failure_mode, gripper_geoms
 from grasplab.variants import SceneVariant
 
 BOX = SceneVariant(xy=(0.5, 0.0), half_size=(0.02, 0.025, 0.03), mass=0.2, friction=1.0)
@@ -58,6 +61,61 @@ def _idle_trace(edit=None, call=None) -> dict:
 
 def _exact(message: str) -> str:
     return "^" + re.escape(message) + "$"
+
+
+def _logged(case: dict, rows: list) -> dict:
+    """The trace of one call that steps ``case`` once with each command of ``rows``, as the kernel records it."""
+    model, data = scene(case)
+    with Recorder(model, data) as rec:
+        for row in rows:
+            data.ctrl[:] = row
+            mujoco.mj_step(model, data)
+        rec.checkpoint(None)
+    return rec.trace
+
+
+def _watch(case: dict, rows: list) -> PickWatch:
+    """What watch_pick sees of a pick of ``case`` that logged the commands ``rows``, replayed with watch=True."""
+    return watch_pick(case, replay(case, _logged(case, rows), watch=True))
+
+
+def _watched_apart(case: dict, trace: dict) -> PickWatch:
+    """What a second simulation of the pick's own steps of ``trace`` sees, each step checked on its own: the way the
+    judge once found a failed pick's mode, kept here to check the one-pass watch against."""
+    model, data = scene(case)
+    ids = scene_ids(model)
+    is_gripper = np.zeros(model.ngeom, dtype=bool)
+    is_gripper[gripper_geoms(model)] = True
+    grasp = np.asarray(case["grasp"], dtype=float)
+    start_z = peak = float(data.xpos[ids.object_body, 2])
+    table_steps, reached = 0, False
+    for row in np.asarray(trace["ctrl"], dtype=float).reshape(-1, model.nu):
+        data.ctrl[:] = row
+        mujoco.mj_step(model, data)
+        peak = max(peak, float(data.xpos[ids.object_body, 2]))
+        if data.ncon:
+            a, b = data.contact.geom[:, 0], data.contact.geom[:, 1]
+            on_table = ((a == ids.table_geom) & is_gripper[b]) | ((b == ids.table_geom) & is_gripper[a])
+            table_steps += bool(on_table.any())
+        if not reached and np.linalg.norm(data.xpos[ids.gripper_body] - grasp[:3]) <= picks_mod.REACH_POS_TOL:
+            reached = bool(quat_angle(data.xquat[ids.gripper_body], grasp[3:]) <= picks_mod.REACH_ANGLE_TOL)
+    return PickWatch(peak - start_z, table_steps, reached)
+
+
+def _descends_and_rises(controller, pre_grasp, grasp) -> bool:
+    """A pick that reaches the grasp pose and rises again without closing the jaw: it misses."""
+    controller.open_gripper()
+    controller.move_to_pose(pre_grasp)
+    controller.move_to_pose(grasp)
+    controller.move_to_pose(pre_grasp)
+    return True
+
+
+def _presses_into_the_table(controller, pre_grasp, grasp) -> bool:
+    """A pick that drives the gantry down into the table beside the box (as far as it goes) for 600 steps."""
+    controller.data.ctrl[0], controller.data.ctrl[2] = 0.3, -1.0
+    mujoco.mj_step(controller.model, controller.data, nstep=600)
+    return False
 
 
 # --- picks: the judge's hold after a real pick ---------------------------------------------------------------
@@ -140,14 +198,14 @@ def _lifted_by(monkeypatch, rise_of):
     """replayed_picks of an idle pick whose end height is set to ``rise_of(start_z)``; watch_pick is a sentinel."""
     real = picks_mod.replay
 
-    def fake(case, trace, waits=None):
-        rep = real(case, trace, waits)
+    def fake(case, trace, waits=None, **kwargs):
+        rep = real(case, trace, waits, **kwargs)
         obj = scene_ids(rep.model).object_body
         rep.snapshots[0].xpos[obj, 2] = rise_of(float(rep.snapshots[0].xpos[obj, 2]))
         return rep
 
     monkeypatch.setattr(picks_mod, "replay", fake)
-    monkeypatch.setattr(picks_mod, "watch_pick", lambda case, trace: PickWatch(0.125, 7, False))
+    monkeypatch.setattr(picks_mod, "watch_pick", lambda case, rep: PickWatch(0.125, 7, False))
     (outcome,) = replayed_picks([CASE], {"traces": [_idle_trace(call={"ok": True, "value": True})]})
     return outcome
 
@@ -212,9 +270,31 @@ def test_a_gripper_pushed_into_the_table_counts_every_step():
     down = [0.0] * model.nu
     down[2] = -1.0  # gantry_z far below the table
     down[0] = 0.3  # away from the box
-    trace = {"ctrl": [down] * 600}
-    seen = watch_pick({**CASE, "grasp": [0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0]}, trace)
+    seen = _watch({**CASE, "grasp": [0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0]}, [down] * 600)
     assert seen.table_steps > 1 and not seen.reached_grasp
+
+
+@pytest.mark.parametrize(("pick", "mode"), [(_descends_and_rises, "missed"), (_presses_into_the_table, "collided")])
+def test_a_failed_pick_is_simulated_once_and_watched_as_a_second_simulation_would(monkeypatch, pick, mode):
+    """Does the judge step a pick that failed exactly once (its own steps, then the hold), with no second pass to
+    find its failure mode, and does what it watched in that pass (peak, table steps, grasp reached) equal what a
+    separate simulation of the same commands sees?"""
+    case = _pick_case()
+    (trace,) = record_picks(pick, reference.GripperController, [case])["traces"]
+    real, steps = replay_mod._Stepper.step, []
+
+    def counted(self):
+        steps.append(1)
+        real(self)
+
+    monkeypatch.setattr(replay_mod._Stepper, "step", counted)
+    (outcome,) = replayed_picks([case], {"traces": [trace]})
+    assert len(steps) == len(trace["ctrl"]) + round(HOLD_S / scene(case)[0].opt.timestep)
+    assert outcome.end_z - outcome.start_z < LIFT_MIN and outcome.mode == mode
+    apart = _watched_apart(case, trace)
+    assert (outcome.peak_rise, outcome.table_steps) == (apart.peak_rise, apart.table_steps)
+    assert outcome.mode == failure_mode(outcome.end_z - outcome.start_z, apart.peak_rise, apart.table_steps,
+                                        0 if apart.reached_grasp else 1)
 
 
 def test_the_reach_tolerance_is_inclusive():
@@ -227,9 +307,9 @@ def test_the_reach_tolerance_is_inclusive():
     pos, quat = data.xpos[body].copy(), data.xquat[body].copy()
     assert pos[1] == 0.0  # so that the gap below is exactly REACH_POS_TOL
     grasp = [pos[0], -picks_mod.REACH_POS_TOL, pos[2], *quat]
-    assert watch_pick({**CASE, "grasp": grasp}, {"ctrl": [row]}).reached_grasp is True
+    assert _watch({**CASE, "grasp": grasp}, [row]).reached_grasp is True
     grasp[1] = -2 * picks_mod.REACH_POS_TOL
-    assert watch_pick({**CASE, "grasp": grasp}, {"ctrl": [row]}).reached_grasp is False
+    assert _watch({**CASE, "grasp": grasp}, [row]).reached_grasp is False
 
 
 # --- require_lift: the message ---------------------------------------------------------------------------
@@ -298,8 +378,8 @@ def test_a_pick_rising_just_lift_min_keeps_its_grip_peak_and_no_failure_mode(mon
     "did not converge"?"""
     real = picks_mod.replay
 
-    def gripped(case, trace, waits=None):
-        rep = real(case, trace, waits)
+    def gripped(case, trace, waits=None, **kwargs):
+        rep = real(case, trace, waits, **kwargs)
         rep.grip_peak = 12.5
         return rep
 
@@ -315,7 +395,7 @@ def test_an_object_resting_on_the_table_is_no_gripper_on_the_table():
     capsule = {"variant": variant_dict(SceneVariant((0.5, 0.0), (0.02, 0.02, 0.04), 0.2, 0.8, shape="capsule")),
                "grasp": [0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0]}
     model, _ = scene(capsule)
-    seen = watch_pick(capsule, {"ctrl": [[0.0] * model.nu] * 5})
+    seen = _watch(capsule, [[0.0] * model.nu] * 5)
     assert seen.table_steps == 0 and seen.reached_grasp is False
 
 
@@ -330,7 +410,7 @@ def test_the_reach_angle_tolerance_is_inclusive(monkeypatch):
     grasp = [*data.xpos[body], *data.xquat[body]]
     for angle, reached in ((0.02, True), (float(np.nextafter(0.02, 1.0)), False)):
         monkeypatch.setattr(picks_mod, "quat_angle", lambda q1, q2, angle=angle: angle)
-        assert watch_pick({**CASE, "grasp": grasp}, {"ctrl": [row]}).reached_grasp is reached
+        assert _watch({**CASE, "grasp": grasp}, [row]).reached_grasp is reached
 
 
 def test_require_lift_names_a_cylinder_and_the_collisions_in_full():
