@@ -2,14 +2,22 @@
 
 from __future__ import annotations
 
+import json
+from collections import OrderedDict
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.stats import fisher_exact
 
 from autograder.assignments.lab07_01_extensions import cases as ext_cases
+from autograder.assignments.lab07_01_extensions import judges as ext_judges
+from autograder.assignments.lab07_01_extensions import ranking_candidates
 from autograder.assignments.lab07_01_extensions import reference as reference_ext
 from autograder.assignments.lab07_01_extensions.oracles import synthesis
-from autograder.core.recording import variant_from
+from autograder.assignments.lab07_01_extensions.recorders import RANKING_FILE, record_synthesis_ranking
+from autograder.core.recording import Inputs, variant_from
+from autograder.core.secret import case_rng
 from grasplab.grasps import Grasp
 from grasplab.kinematics import quat_to_mat
 from grasplab.variants import SHAPES, SceneVariant, build_variant
@@ -232,3 +240,57 @@ def test_a_wrist_roll_of_exactly_1e_6_rad_is_allowed_and_one_float_more_is_not()
                                           "its pre-grasp orientation needs a wrist roll the gantry does not have")):
         rolled = np.r_[0.0, np.cos(half_angle), 0.0, np.sin(half_angle)]
         assert synthesis.infeasible_because(model, good._replace(pre_grasp=np.r_[good.pre_grasp[:3], rolled])) == want
+
+
+@pytest.fixture
+def counted_trials(monkeypatch) -> list:
+    """An empty trial memo, and the list of every trial simulated from now on."""
+    simulated: list = []
+    real = synthesis.simulate_grasp
+    monkeypatch.setattr(synthesis, "_TRIALS", OrderedDict())
+    monkeypatch.setattr(synthesis, "simulate_grasp", lambda v, g: simulated.append((v, g)) or real(v, g))
+    return simulated
+
+
+def test_a_trial_is_simulated_once_per_content(counted_trials):
+    """Is a trial of one object and grasp simulated once however often it is asked for (an equal copy included), with
+    the outcome of a fresh simulation, while a grasp or an object that differs in one bit is simulated anew?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.025, 0.03), 0.2, 1.0)
+    grasp = synthesis.candidates_of(box)[0]
+    first = synthesis.try_grasp(box, grasp)
+    assert synthesis.try_grasp(replace(box), grasp._replace(grasp=grasp.grasp.copy())) == first
+    assert len(counted_trials) == 1 and first == synthesis.simulate_grasp(box, grasp)
+    synthesis.try_grasp(box, grasp._replace(width=float(np.nextafter(grasp.width, 1.0))))
+    synthesis.try_grasp(replace(box, mass=float(np.nextafter(box.mass, 1.0))), grasp)
+    assert len(counted_trials) == 4  # the fresh simulation above, and the two that differ
+
+
+def test_a_zero_and_a_minus_zero_are_different_trials():
+    """Does the trial memo tell 0.0 from -0.0 (equal numbers, but not the same bits), so that it only ever hands back
+    the outcome of exactly the content it simulated?"""
+    box = SceneVariant((0.5, 0.0), (0.02, 0.025, 0.03), 0.2, 1.0)
+    grasp = synthesis.candidates_of(box)[0]
+    assert synthesis.trial_key(box, grasp) != synthesis.trial_key(replace(box, xy=(0.5, -0.0)), grasp)
+
+
+def test_the_memo_keeps_only_the_latest_trials(counted_trials, monkeypatch):
+    """Does the memo forget the oldest trial once it holds TRIALS_KEPT (2 here), and simulate it again when asked?"""
+    monkeypatch.setattr(synthesis, "TRIALS_KEPT", 2)
+    box = SceneVariant((0.5, 0.0), (0.02, 0.025, 0.03), 0.2, 1.0)
+    a, b, c = synthesis.candidates_of(box)[:3]
+    for grasp in (a, b, c, c, b, a):
+        synthesis.try_grasp(box, grasp)
+    assert [id(g) for _, g in counted_trials] == [id(a), id(b), id(c), id(a)] and len(synthesis._TRIALS) == 2
+
+
+def test_the_judge_reuses_the_trials_the_case_generator_made(counted_trials):
+    """After the case generator chose a student's synthesis objects (trying the reference's top grasp on each), does
+    the judge score a ranking that puts those grasps first, read back from its JSON record, with no new simulation,
+    and find all 6 lifted?"""
+    objects = ext_cases._synthesis_objects(case_rng(ext_cases.ASSIGNMENT, "synthesis", student="memo"))
+    cases = json.loads(json.dumps({"synthesis": objects}))
+    generated = len(counted_trials)
+    inputs = Inputs(cases, files={RANKING_FILE: ranking_candidates(cases)})
+    evidence = json.loads(json.dumps(record_synthesis_ranking(reference_ext.rank_grasps, inputs)))
+    assert ext_judges.synthesis_ranking(cases, evidence) == {"lifted": 6, "objects": 6}
+    assert generated >= 6 and len(counted_trials) == generated
