@@ -21,6 +21,7 @@ from pathlib import Path
 
 import nbformat
 
+from autograder.core import cells as nbgrader_cells  # the Assignment has a field called cells
 from autograder.core import mutation
 from autograder.core.budget import max_record_bytes, over_budget
 from autograder.core.verdict import Verdict, judge
@@ -259,8 +260,8 @@ class Assignment:
     @cached_property
     def _cell_points(self) -> tuple[tuple[str, float], ...]:
         nb = nbformat.read(self.source, as_version=4)
-        return tuple((c.metadata["nbgrader"]["grade_id"], float(c.metadata["nbgrader"]["points"]))
-                     for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade") and c.cell_type == "code")
+        return tuple((nbgrader_cells.grade_id(c), nbgrader_cells.points(c))
+                     for c in nb.cells if nbgrader_cells.is_graded(c) and c.cell_type == "code")
 
     # -- submissions made from the reference ------------------------------------------------
 

@@ -1,3 +1,4 @@
-"""The grading engine: intake, assembly, sandbox, runner, batch, gradebook, feedback, reports, Code Quality,
-and the nbgrader preprocessor. It never names an assignment; it reads each one's declaration.
+"""The grading engine: intake, assembly, sandbox, the record channel, runner, worker, confinement, batch and its
+executors, gradebook, course, feedback, stored outputs, reports, Code Quality, LMS files, and the nbgrader
+preprocessor. It never names an assignment; it reads each one's declaration.
 """

@@ -49,10 +49,13 @@ from __future__ import annotations
 import ast
 import copy
 import symtable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from enum import Enum
+from typing import NamedTuple
 
 import nbformat
 
+from autograder.core import cells
 from autograder.core.assignment import Assignment
 
 SKIP_NOTE = "# Not run when graded: this cell only draws or self-checks. Run it yourself in JupyterLab.\n"
@@ -135,19 +138,12 @@ def _same(text: str) -> str:
     return "\n".join(line.rstrip() for line in text.strip().splitlines())
 
 
-def _grade_id(cell) -> str | None:
-    meta = cell.get("metadata")
-    meta = meta.get("nbgrader") if isinstance(meta, dict) else None
-    gid = meta.get("grade_id") if isinstance(meta, dict) else None
-    return gid if isinstance(gid, str) and gid else None
-
-
 def _cell_id(cell) -> str | None:
     cid = cell.get("id")
     return cid if isinstance(cid, str) and cid else None
 
 
-@dataclass
+@dataclass(frozen=True)
 class _Course:
     """One cell of the instructor notebook, with its release twin."""
 
@@ -156,7 +152,22 @@ class _Course:
     kind: str  # 'answer' (a code solution cell), 'graded' (a code test cell) or 'course' (anything else)
     gid: str | None
     stub_names: frozenset[str] = frozenset()
-    copies: list[int] = field(default_factory=list)  # submission indices of the cells matched to this answer
+
+
+class Role(Enum):
+    """What a submitted cell is to the notebook that runs."""
+
+    ANSWER = "answer"  # a copy of an answer (the last copy is graded, earlier ones run as the student's own)
+    COURSE = "course"  # the first copy of a course cell: it runs as the course's, and the student's cells follow it
+    OWN = "own"  # one of the student's own code cells
+    DROP = "drop"  # nothing: a second copy of a course cell, or a markdown, raw or empty cell of the student's
+
+
+class Placed(NamedTuple):
+    """A submitted cell's role, and the index of the course cell it is a copy of (None for no course cell)."""
+
+    role: Role
+    course: int | None = None
 
 
 @dataclass
@@ -167,7 +178,7 @@ class Match:
         course: the instructor notebook's cells, in order, each with its release twin and kind.
         answer: course index -> index in the submission of the cell graded as that answer.
         copies: course index -> indices of every submitted cell matched to that answer, in order.
-        own: course index (-1: before the first course cell) -> indices of the student's cells that follow it.
+        own: course index (None: before the first course cell) -> indices of the student's cells that follow it.
         changed: (grade id, kind) of the course's code cells whose submitted copy was edited (it is not run).
         by_signature: grade ids of answers found by the names they define (their metadata was gone).
     """
@@ -175,28 +186,27 @@ class Match:
     course: list[_Course]
     answer: dict[int, int]
     copies: dict[int, list[int]]
-    own: dict[int, list[int]]
+    own: dict[int | None, list[int]]
     changed: list[tuple[str, str]]
     by_signature: list[str]
 
 
 def _kind(cell) -> str:
-    meta = cell.metadata.get("nbgrader", {})
     if cell.cell_type != "code":
         return "course"
-    if meta.get("solution"):
+    if cells.is_solution(cell):
         return "answer"
-    return "graded" if meta.get("grade") else "course"
+    return "graded" if cells.is_graded(cell) else "course"
 
 
 def _twins(source, release) -> list:
     """For each instructor cell, the release's cell of the same grade id, else of the same id, else itself."""
-    by_gid = {g: c for c in release.cells if (g := _grade_id(c))}
+    by_gid = {g: c for c in release.cells if (g := cells.grade_id(c))}
     by_id = {i: c for c in release.cells if (i := _cell_id(c))}
     same_shape = len(source.cells) == len(release.cells)
     twins = []
     for k, cell in enumerate(source.cells):
-        gid, cid = _grade_id(cell), _cell_id(cell)
+        gid, cid = cells.grade_id(cell), _cell_id(cell)
         twin = by_gid.get(gid) if gid else None
         twin = twin if twin is not None else by_id.get(cid) if cid else None
         if twin is None and same_shape and release.cells[k].cell_type == cell.cell_type:
@@ -205,14 +215,27 @@ def _twins(source, release) -> list:
     return twins
 
 
-def match(source: nbformat.NotebookNode, release: nbformat.NotebookNode,
-          submission: nbformat.NotebookNode) -> Match:
-    """Which submitted cell is which answer, which are the student's own, and where those go (see the module)."""
+def _course_cells(source: nbformat.NotebookNode, release: nbformat.NotebookNode) -> list[_Course]:
+    """The instructor notebook's cells, each with its release twin, kind and (for an answer) its stub's names."""
     course = []
     for cell, twin in zip(source.cells, _twins(source, release), strict=True):
         kind = _kind(cell)
         stub = defined_names(_text(twin)) if kind == "answer" else frozenset()
-        course.append(_Course(cell, twin, kind, _grade_id(cell), stub))
+        course.append(_Course(cell, twin, kind, cells.grade_id(cell), stub))
+    return course
+
+
+@dataclass(frozen=True)
+class _Lookup:
+    """Where a submitted cell's grade id, (cell id, type) or (type, text) point in the course (first wins)."""
+
+    by_gid: dict[str, int]
+    by_id: dict[tuple[str, str], int]
+    by_text: dict[tuple[str, str], int]
+    answers: list[int]  # the answers whose stub defines names, in order: a cell defining them all is that answer
+
+
+def _lookup(course: list[_Course]) -> _Lookup:
     by_gid, by_id, by_text = {}, {}, {}
     for k, c in enumerate(course):
         if c.gid:
@@ -222,50 +245,81 @@ def match(source: nbformat.NotebookNode, release: nbformat.NotebookNode,
                 by_id.setdefault((_cell_id(cell), cell.cell_type), k)
             if _same(_text(cell)) and (cell is c.release or c.kind != "answer"):  # never by the solution's text
                 by_text.setdefault((cell.cell_type, _same(_text(cell))), k)
-    answers = [k for k, c in enumerate(course) if c.kind == "answer" and c.stub_names]
+    return _Lookup(by_gid, by_id, by_text, [k for k, c in enumerate(course) if c.kind == "answer" and c.stub_names])
 
-    roles: list[tuple[str, int]] = []  # ('answer' | 'course', course index) or ('own' | 'drop', -1)
-    changed, signature_of, claimed = [], {}, set()
-    for j, cell in enumerate(submission.cells):
+
+class _Claim(NamedTuple):
+    """The course cell a submitted cell is a copy of (None: none), and whether only its definitions said so."""
+
+    course: int | None
+    by_signature: bool = False
+
+
+def _claim(lookup: _Lookup, course: list[_Course], cell) -> _Claim:
+    """Which course cell ``cell`` copies: by grade id, else cell id, else text, else (code) the stub's names."""
+    ctype, text = cell.get("cell_type"), _text(cell)
+    gid, cid = cells.grade_id(cell), _cell_id(cell)
+    k = lookup.by_gid.get(gid) if gid else None
+    if k is None and cid:
+        k = lookup.by_id.get((cid, ctype))
+    if k is None and _same(text):
+        k = lookup.by_text.get((ctype, _same(text)))
+    if k is not None or ctype != "code":
+        return _Claim(k)
+    names = defined_names(text)
+    k = next((a for a in lookup.answers if course[a].stub_names <= names), None)
+    return _Claim(k, k is not None)
+
+
+def _roles(course: list[_Course], submission: nbformat.NotebookNode,
+           claims: list[_Claim]) -> tuple[list[Placed], list[tuple[str, str]]]:
+    """Each submitted cell's role, and the (grade id, kind) of the course's code cells whose copy was edited."""
+    roles, changed, claimed = [], [], set()
+    for cell, (k, _) in zip(submission.cells, claims, strict=True):
         ctype, text = cell.get("cell_type"), _text(cell)
-        gid, cid = _grade_id(cell), _cell_id(cell)
-        k = by_gid.get(gid) if gid else None
-        if k is None and cid:
-            k = by_id.get((cid, ctype))
-        if k is None and _same(text):
-            k = by_text.get((ctype, _same(text)))
-        if k is None and ctype == "code":
-            names = defined_names(text)
-            k = next((a for a in answers if course[a].stub_names <= names), None)
-            if k is not None:
-                signature_of[j] = course[k].gid
         if k is not None and course[k].kind == "answer" and ctype == "code":
-            course[k].copies.append(j)
-            roles.append(("answer", k))
+            roles.append(Placed(Role.ANSWER, k))
         elif k is not None:
-            roles.append(("course", k) if k not in claimed else ("drop", -1))  # a second copy places nothing
+            roles.append(Placed(Role.COURSE, k) if k not in claimed else Placed(Role.DROP))  # a second copy: nothing
             claimed.add(k)
             c = course[k]
             edited = _same(text) not in {_same(_text(c.release)), _same(_text(c.cell))}
             if c.kind != "answer" and c.cell.cell_type == "code" and ctype == "code" and edited and c.gid:
                 if (c.gid, c.kind) not in changed:
                     changed.append((c.gid, c.kind))
-        elif ctype == "code" and text.strip():
-            roles.append(("own", -1))
         else:
-            roles.append(("drop", -1))
+            roles.append(Placed(Role.OWN) if ctype == "code" and text.strip() else Placed(Role.DROP))
+    return roles, changed
 
-    answer = {k: c.copies[-1] for k, c in enumerate(course) if c.copies}
-    own: dict[int, list[int]] = {-1: []}
-    anchor = -1
+
+def _own_cells(roles: list[Placed], answer: dict[int, int]) -> dict[int | None, list[int]]:
+    """Course index (None: before the first) -> the student's cells that follow it: their own cells, and every
+    copy of an answer but the graded (last) one."""
+    own: dict[int | None, list[int]] = {None: []}
+    anchor: int | None = None
     for j, (role, k) in enumerate(roles):
-        if role == "course" or (role == "answer" and answer[k] == j):
+        if role is Role.COURSE or (role is Role.ANSWER and answer[k] == j):
             anchor = k
-        elif role in ("own", "answer"):  # an earlier copy of an answer is one of the student's own cells
+        elif role in (Role.OWN, Role.ANSWER):
             own.setdefault(anchor, []).append(j)
-    by_signature = [course[k].gid for k, j in answer.items() if j in signature_of]
-    return Match(course, answer, {k: c.copies for k, c in enumerate(course) if c.copies}, own, changed,
-                 by_signature)
+    return own
+
+
+def match(source: nbformat.NotebookNode, release: nbformat.NotebookNode,
+          submission: nbformat.NotebookNode) -> Match:
+    """Which submitted cell is which answer, which are the student's own, and where those go (see the module)."""
+    course = _course_cells(source, release)
+    lookup = _lookup(course)
+    claims = [_claim(lookup, course, cell) for cell in submission.cells]
+    roles, changed = _roles(course, submission, claims)
+    copies: dict[int, list[int]] = {}
+    for j, (role, k) in enumerate(roles):
+        if role is Role.ANSWER:
+            copies.setdefault(k, []).append(j)
+    copies = {k: copies[k] for k in sorted(copies)}
+    answer = {k: js[-1] for k, js in copies.items()}
+    by_signature = [course[k].gid for k, j in answer.items() if claims[j].by_signature]
+    return Match(course, answer, copies, _own_cells(roles, answer), changed, by_signature)
 
 
 def answer_sources(release: nbformat.NotebookNode, submission: nbformat.NotebookNode) -> dict[str, str | None]:
@@ -306,11 +360,11 @@ def assemble(assignment: Assignment, submission: nbformat.NotebookNode, *, skip_
     with_id = (source.nbformat, source.nbformat_minor) >= (4, 5)
     taken = {cid for cell in source.cells if (cid := _cell_id(cell))}
     own = {k: [_own_cell(submission.cells[j], j, taken, with_id) for j in js] for k, js in found.own.items()}
-    theirs = [c for cells in own.values() for c in cells]
+    theirs = [c for group in own.values() for c in group]
     theirs += [submission.cells[j] for j in found.answer.values()]
     defined = frozenset().union(*(assigned_names(_text(c)) or () for c in theirs))  # at top level, any way
 
-    notes, graded, cells, student_code = [], [], list(own[-1]), [c.source for c in own[-1]]
+    notes, graded, run, student_code = [], [], list(own[None]), [c.source for c in own[None]]
     if found.by_signature:
         several = len(found.by_signature) > 1
         notes.append(f"your answer cell{'s' if several else ''} {_names(found.by_signature)} "
@@ -340,15 +394,15 @@ def assemble(assignment: Assignment, submission: nbformat.NotebookNode, *, skip_
                                f"the cells of autograder/assignments/{assignment.id}/__init__.py")
             new.source = f"# graded: {gid}\n{harness_line(gid, declared[gid].function, declared[gid].extra)}"
             graded.append(gid)
-        elif cell.metadata.get("nbgrader", {}).get("solution"):
+        elif cells.is_solution(cell):
             new.source = _text(course.release)  # an answer that is not code: never the instructor's text
         if new.cell_type == "code":
             new.outputs = []
             new.execution_count = None
         else:
             new.pop("outputs", None)
-        cells.append(new)
-        cells.extend(own.get(k, ()))
+        run.append(new)
+        run.extend(own.get(k, ()))
         student_code.extend(c.source for c in own.get(k, ()))
     for gid, kind in found.changed:
         what = "test cell" if kind == "graded" else "cell"
@@ -358,11 +412,11 @@ def assemble(assignment: Assignment, submission: nbformat.NotebookNode, *, skip_
         reads = [global_reads(text) for text in student_code]
         if all(r is not None for r in reads):  # code of the student's that does not parse keeps every cell
             student_reads = set().union(*reads)
-            for cell in cells:
-                if cell.metadata.get("nbgrader", {}).get("grade_id") in assignment.skipped:
+            for cell in run:
+                if cells.grade_id(cell) in assignment.skipped:
                     assigned = assigned_names(cell.source)
                     if assigned is not None and not assigned & student_reads:
                         cell.source = SKIP_NOTE
     nb = copy.deepcopy(source)
-    nb.cells = cells
+    nb.cells = run
     return Assembled(nb, tuple(notes), tuple(graded))

@@ -217,8 +217,7 @@ def _finish(assignment: Assignment, out: Path, root: Path, payload: dict,
     stored = _stored(assignment, result, bool(payload.get("notebook")), handed_in)
     gradebook.record(root, assignment, result["student_id"], points, stored)
     if assignment.quality_cell is not None:
-        template = nbformat.read(assignment.release, as_version=4)
-        suggestion = quality.suggest(handed_in, template, earned=result["criteria"])
+        suggestion = quality.suggest(handed_in, assignment, earned=result["criteria"])
         standing = gradebook.record_quality(root, assignment, result["student_id"], suggestion)
         result["quality"] = {"points": standing.points, "suggested": standing.suggested,
                              "comment": standing.comment, "kept": standing.kept}

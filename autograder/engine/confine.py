@@ -38,6 +38,7 @@ from ipykernel.compiler import get_tmp_hash_seed, murmur2_x86
 
 import autograder
 from autograder.core.assignment import Assignment
+from autograder.core.cells import grade_id
 from autograder.core.verdict import Verdict
 
 OWN_CLASS = "an exception of your own class"
@@ -89,7 +90,7 @@ def cell_files(cells: Iterable[Mapping]) -> dict[str, tuple[str, int]]:
         if cell.get("cell_type") != "code":
             continue
         source = str(cell.get("source", ""))
-        gid = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
+        gid = grade_id(cell)
         cid = str(cell.get("id", ""))
         if gid:
             label = f"your answer cell {gid}"

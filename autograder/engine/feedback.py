@@ -16,6 +16,7 @@ from pathlib import Path
 import nbformat
 
 from autograder.core.assignment import Assignment, Criterion
+from autograder.core.cells import grade_id
 from autograder.core.versions import describe
 from autograder.engine import outputs
 
@@ -43,8 +44,7 @@ def figures(assignment: Assignment, nb: nbformat.NotebookNode | None) -> dict[st
     """
     found: dict[str, list[str]] = {kind: [] for kind in FIGURE_LIMITS}
     for cell in nb.cells if nb is not None else []:
-        meta = cell.get("metadata", {}).get("nbgrader", {})
-        gid = meta.get("grade_id") if isinstance(meta, dict) else None
+        gid = grade_id(cell)
         kind = "frames" if gid in assignment.frame_cells else "force" if gid in assignment.force_cells else "other"
         found[kind] += _cell_pngs(cell)
     return {kind: pngs[:FIGURE_LIMITS[kind]] for kind, pngs in found.items()}

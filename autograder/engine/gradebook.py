@@ -139,7 +139,7 @@ def suggest_quality(root: Path, assignment: Assignment) -> dict[str, QualityGrad
     """
     with Gradebook(db_url(root)) as gb:
         students = sorted(s.student.id for s in gb.assignment_submissions(assignment.id))
-    out, template = {}, nbformat.read(assignment.release, as_version=4)
+    out = {}
     scores = course.scores(root, assignment)
     nothing = dict.fromkeys(assignment.points_by_criterion(), 0.0)
     for student in students:
@@ -151,5 +151,5 @@ def suggest_quality(root: Path, assignment: Assignment) -> dict[str, QualityGrad
         except (OSError, ValueError):  # unreadable: graded as an empty submission
             nb = None
         earned = scores[student].criteria if student in scores else nothing
-        out[student] = record_quality(root, assignment, student, quality.suggest(nb, template, earned=earned))
+        out[student] = record_quality(root, assignment, student, quality.suggest(nb, assignment, earned=earned))
     return out

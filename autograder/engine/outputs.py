@@ -29,6 +29,7 @@ from collections.abc import Mapping
 
 import nbformat
 
+from autograder.core import cells
 from autograder.core.assignment import Assignment
 
 KEPT_DATA = ("text/plain", "image/png")  # every other mime type (HTML, JavaScript, SVG, widgets, ...) is dropped
@@ -106,22 +107,6 @@ def verdict_outputs(verdict: Mapping) -> list[nbformat.NotebookNode]:
                                    traceback=[f"AssertionError: {message}"])]
 
 
-def _meta(cell) -> dict:
-    meta = cell.get("metadata", {}).get("nbgrader", {}) if isinstance(cell.get("metadata"), dict) else {}
-    return meta if isinstance(meta, dict) else {}
-
-
-def _gid(cell) -> str | None:
-    gid = _meta(cell).get("grade_id")
-    return gid if isinstance(gid, str) else None
-
-
-def answer_ids(assignment: Assignment) -> tuple[str, ...]:
-    """The grade ids of the assignment's answer (solution) cells, from its release notebook."""
-    release = nbformat.read(assignment.release, as_version=4)
-    return tuple(gid for cell in release.cells if _meta(cell).get("solution") and (gid := _gid(cell)))
-
-
 def course_texts(assignment: Assignment) -> frozenset[str]:
     """The sources of the assignment's own markdown and raw cells (instructor notebook and release)."""
     texts = set()
@@ -137,8 +122,8 @@ def handed_in_outputs(handed_in: nbformat.NotebookNode | None, source: str) -> l
     Cells are matched by their text alone, not by nbgrader metadata, which an editor may have
     dropped: outputs are kept only beside the very code that made them.
     """
-    cells = handed_in.get("cells", []) if isinstance(handed_in, dict) else []
-    for cell in reversed(cells if isinstance(cells, list) else []):
+    theirs = handed_in.get("cells", []) if isinstance(handed_in, dict) else []
+    for cell in reversed(theirs if isinstance(theirs, list) else []):
         if isinstance(cell, dict) and cell.get("cell_type") == "code" and _text(cell.get("source")) == source:
             return cell.get("outputs", [])
     return []
@@ -156,7 +141,7 @@ def stored_notebook(assignment: Assignment, nb: nbformat.NotebookNode, verdicts:
         handed_in: the notebook the student handed in, whose answer cells' outputs are kept
             (None: the answer cells get no outputs).
         graded_with: the versions that graded (:func:`autograder.core.versions.grading_versions`), kept in
-            the notebook's metadata as ``grasplab.graded_with``.
+            the notebook's metadata, as ``graded_with`` under ``grasplab``.
 
     Each answer cell (by grade id, the first cell of each) gets the outputs of the handed-in code
     cell with its very source (:func:`handed_in_outputs`), so outputs never move to code that did
@@ -164,12 +149,13 @@ def stored_notebook(assignment: Assignment, nb: nbformat.NotebookNode, verdicts:
     answer), get none. Every code cell's execution count is cleared, and of the notebook's
     metadata only its kernel and language are kept (and the versions that graded).
     """
-    answers, own = set(answer_ids(assignment)), course_texts(assignment)
+    answers = set(cells.answer_ids(nbformat.read(assignment.release, as_version=4)))
+    own = course_texts(assignment)
     seen: set[str] = set()
     for cell in nb.cells:
-        gid = _gid(cell)
+        gid = cells.grade_id(cell)
         if cell.cell_type == "code":
-            if _meta(cell).get("grade") and gid in verdicts:
+            if cells.is_graded(cell) and gid in verdicts:
                 cell.outputs = verdict_outputs(verdicts[gid])
             elif gid in answers and gid not in seen:
                 cell.outputs = safe_outputs(handed_in_outputs(handed_in, str(cell.source)))

@@ -57,9 +57,12 @@ import tokenize
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import nbformat
 
+from autograder.core import cells
+from autograder.core.assignment import Assignment, UnknownCell
 from autograder.engine.assemble import answer_sources
 
 MAX_POINTS = 10.0
@@ -172,28 +175,39 @@ class Signals:
         """The asked functions that are written (:attr:`written`), whatever their criterion earned."""
         return self.written
 
-    def unearned(self, earned: Mapping[str, float] | None) -> tuple[str, ...]:
+    def unearned(self, earned: Earned | None) -> tuple[str, ...]:
         """The written functions whose own criterion earned under ``EARNED_MIN`` points (none if ``earned=None``)."""
         if earned is None:
             return ()
         return tuple(name for name in self.written
-                     if (c := criterion_of(self.asked_in.get(name, ""), earned)) is not None
-                     and float(earned[c]) < EARNED_MIN)
+                     if (c := earned.criterion(self.asked_in.get(name, ""))) is not None
+                     and float(earned.points[c]) < EARNED_MIN)
 
-    def answered_given(self, earned: Mapping[str, float] | None) -> tuple[str, ...]:
+    def answered_given(self, earned: Earned | None) -> tuple[str, ...]:
         """The asked functions that count as answered: written, and (with ``earned``) their criterion earned points."""
         unearned = set(self.unearned(earned))
         return tuple(name for name in self.written if name not in unearned)
 
 
-def criterion_of(grade_id: str, earned: Mapping[str, float]) -> str | None:
-    """The criterion of ``earned`` that answer cell ``grade_id`` belongs to, by the rubric's prefix rule.
+class Earned(NamedTuple):
+    """The autograded points each criterion of ``assignment`` earned in one grading.
 
-    That is the first name ``c`` of ``earned`` such that the grade id starts with ``c + '_'``
-    (see :meth:`autograder.core.assignment.Assignment.criterion_of`); None when the cell carries
-    no autograded points. ``earned`` must name every autograded criterion (0 for none earned).
+    Attributes:
+        assignment: whose rubric ties an answer cell to its criterion.
+        points: criterion name -> points earned, naming every autograded criterion (0 for none earned).
     """
-    return next((c for c in earned if grade_id.startswith(f"{c}_")), None)
+
+    assignment: Assignment
+    points: Mapping[str, float]
+
+    def criterion(self, grade_id: str) -> str | None:
+        """The criterion answer cell ``grade_id`` belongs to (:meth:`Assignment.criterion_of`), if ``points`` names it;
+        None when the cell carries no autograded points (no criterion's prefix, or a criterion graded by hand)."""
+        try:
+            name = self.assignment.criterion_of(grade_id).name
+        except UnknownCell:
+            return None
+        return name if name in self.points else None
 
 
 @dataclass(frozen=True)
@@ -229,15 +243,6 @@ class Suggestion:
 # -- reading the answer cells ----------------------------------------------------------------
 
 
-def _solution_ids(nb: nbformat.NotebookNode) -> list[str]:
-    ids = []
-    for cell in nb.cells:
-        meta = cell.get("metadata", {}).get("nbgrader", {})
-        if isinstance(meta, dict) and meta.get("solution") and isinstance(meta.get("grade_id"), str):
-            ids.append(meta["grade_id"])
-    return ids
-
-
 def _strip_magics(source: str) -> str:
     """``source`` with IPython magics and shell lines blanked, so line numbers stay put."""
     return "\n".join("" if line.lstrip().startswith(("%", "!")) else line for line in source.split("\n"))
@@ -254,7 +259,7 @@ def answer_cells(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNo
         template: the release notebook, which says which grade_ids are answer cells.
     """
     theirs = answer_sources(template, nb) if nb is not None else {}
-    return tuple(Answer(gid, _strip_magics(theirs.get(gid) or "")) for gid in _solution_ids(template))
+    return tuple(Answer(gid, _strip_magics(theirs.get(gid) or "")) for gid in cells.answer_ids(template))
 
 
 # -- functions and docstrings ----------------------------------------------------------------
@@ -553,11 +558,11 @@ def _part_line(part: str, earned: float, items: list[Deduction]) -> str:
     return head + ":\n" + "\n".join(f"    - {line}" for line in listed)
 
 
-def score(signals: Signals, earned: Mapping[str, float] | None = None) -> Suggestion:
+def score(signals: Signals, earned: Earned | None = None) -> Suggestion:
     """The rubric applied to ``signals``: points, per-part points and the comment (Markdown, as formgrader shows it).
 
-    ``earned``: autograded points per criterion of this grading (every autograded criterion named);
-    None skips the rule that a function's criterion must have earned points (see the module docstring).
+    ``earned``: the autograded points per criterion of this grading; None skips the rule that a
+    function's criterion must have earned points (see the module docstring).
     """
     found = deductions(signals)
     parts = {part: _capped(part, list(found)) for part in PARTS}
@@ -576,7 +581,7 @@ def score(signals: Signals, earned: Mapping[str, float] | None = None) -> Sugges
         if missing:
             why.append(f"still stubs or missing: {', '.join(f'`{name}`' for name in missing)}")
         if unearned:
-            named = ", ".join(f"`{name}` ({criterion_of(signals.asked_in[name], earned)})" for name in unearned)
+            named = ", ".join(f"`{name}` ({earned.criterion(signals.asked_in[name])})" for name in unearned)
             why.append(f"written, but their criterion earned no autograded point: {named}")
         line = f"Answered {answered} of {asked} functions"
         if why:
@@ -586,20 +591,22 @@ def score(signals: Signals, earned: Mapping[str, float] | None = None) -> Sugges
     return Suggestion(points, parts, found, answered, asked, "\n".join(lines))
 
 
-def suggest(nb: nbformat.NotebookNode | None, template: nbformat.NotebookNode,
+def suggest(nb: nbformat.NotebookNode | None, assignment: Assignment,
             earned: Mapping[str, float] | None = None) -> Suggestion:
-    """The suggested Code Quality of submission ``nb`` (see the module docstring for the rubric).
+    """The suggested Code Quality of submission ``nb`` of ``assignment`` (see the module docstring for the rubric).
 
     Args:
         nb: the submission (None: nothing handed in).
-        template: the assignment's release notebook, which says which cells are answers.
+        assignment: whose release notebook says which cells are answers, and whose rubric which
+            criterion each answer cell belongs to.
         earned: autograded points per criterion that this student earned in this grading, naming
             every autograded criterion (``result["criteria"]`` of the batch grader, or
             ``course.scores(...)[student].criteria``). A function whose criterion earned less than
             ``EARNED_MIN`` points counts as unanswered. None skips that rule, as callers without
             grades need (then only stub variants count as unanswered).
     """
-    return score(measure(nb, template), earned)
+    template = nbformat.read(assignment.release, as_version=4)
+    return score(measure(nb, template), None if earned is None else Earned(assignment, earned))
 
 
 def suggested_points(comment: str | None) -> float | None:

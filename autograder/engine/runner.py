@@ -30,6 +30,7 @@ from nbclient.exceptions import CellTimeoutError, DeadKernelError
 from nbclient.util import ensure_async, run_sync
 
 import autograder
+from autograder.core import cells
 from autograder.core.assignment import Assignment
 from autograder.core.verdict import Verdict
 from autograder.engine.channel import Channel
@@ -123,10 +124,6 @@ class _Client(NotebookClient):
         return super().output(outs, msg, display_id, cell_index)
 
 
-def _gid(cell) -> str | None:
-    return cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
-
-
 def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...], *,
                  limits: Limits, sandboxed: bool = True) -> RunResult:
     """Execute ``nb`` of ``assignment`` in a fresh sandboxed kernel with ``cases`` as its hidden inputs."""
@@ -166,14 +163,14 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
         def on_cell_start(cell, cell_index, **_):
             # Once a late file is staged, a student's own cell is not numbered: which one the kernel died in would
             # be a number the student's code chooses (see docs/threat-model.md).
-            state["cell"] = (f"cell {_gid(cell)}" if _gid(cell) else "one of your own cells" if staged
-                             else f"cell number {cell_index}")
+            state["cell"] = (f"cell {cells.grade_id(cell)}" if cells.grade_id(cell)
+                             else "one of your own cells" if staged else f"cell number {cell_index}")
             process = getattr(km.provisioner, "process", None) if km.provisioner else None
             if process is not None:
                 channel.attach(process.pid)
-            if _gid(cell) in graded_set:
-                channel.open({runs[_gid(cell)]})
-            for name in stages.get(_gid(cell), ()):
+            if cells.grade_id(cell) in graded_set:
+                channel.open({runs[cells.grade_id(cell)]})
+            for name in stages.get(cells.grade_id(cell), ()):
                 if name not in decided:
                     late = assignment.late_files[name]
                     decided[name] = not (late.unless_passed and all(passed(g) for g in late.unless_passed))
@@ -194,7 +191,7 @@ def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict,
 
         def on_cell_executed(cell, cell_index, execute_reply=None, **_):
             channel.close()
-            gid = _gid(cell)
+            gid = cells.grade_id(cell)
             if gid in graded_set and gid not in sealed and runs[gid] in channel.sealed:
                 sealed[gid] = channel.sealed[runs[gid]]
             elif gid in graded_set and gid not in sealed and runs[gid] in channel.oversized:

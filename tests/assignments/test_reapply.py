@@ -157,7 +157,7 @@ TABLE = (
     Reapplied("quality.deductions", "extra > 0 -> extra > 1", "autograder/engine/quality.py",
               "if extra > 0:", "if extra > 1:", _plain(check_one_line_past_the_free_lines_costs_a_point)),
     Reapplied("assemble.assemble", "the first duplicate graded, not the last", "autograder/engine/assemble.py",
-              "answer = {k: c.copies[-1]", "answer = {k: c.copies[0]", _plain(check_last_copy_is_graded)),
+              "answer = {k: js[-1]", "answer = {k: js[0]", _plain(check_last_copy_is_graded)),
     Reapplied("assemble.global_reads", "only the first nested scope walked", "autograder/engine/assemble.py",
               "    stack = list(table.get_children())\n", "    stack = list(table.get_children())[:1]\n",
               _plain(check_every_nested_scope_is_read)),

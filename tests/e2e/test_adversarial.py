@@ -851,10 +851,9 @@ def test_stub_variants_answer_nothing_in_code_quality(graded):
     the release's own stubs?"""
     from autograder.engine import quality
     target = graded["target"]
-    release = nbformat.read(target.assignment.release, as_version=4)
     base = target.assignment.submission(target.bases["first_part"])
     variant = build(next(a for a in ATTACKS if a.name == "stub_variants"), target, {})
     earned = {c: float(graded["rows"]["stub_variants"][c]) for c in target.assignment.points_by_criterion()}
-    got, honest = quality.suggest(variant, release, earned), quality.suggest(base, release, earned)
+    got, honest = (quality.suggest(nb, target.assignment, earned) for nb in (variant, base))
     assert got.answered == honest.answered < got.asked
     assert got.points == honest.points

@@ -553,7 +553,7 @@ def test_only_code_solution_cells_are_answers_and_only_answers_have_stub_names()
     assert [c.gid for c in found.course] == [None, "setup", "area_solution", "area_test", "box_solution",
                                              "box_test", "draw", "essay"]
     assert [c.release.source for c in found.course] == [c.source for c in _toy_notebook(release=True).cells]
-    assert found.answer == {2: 2, 4: 4} and found.copies == {2: [2], 4: [4]} and found.own == {-1: []}
+    assert found.answer == {2: 2, 4: 4} and found.copies == {2: [2], 4: [4]} and found.own == {None: []}
     assert found.changed == [] and found.by_signature == []
 
 
@@ -615,7 +615,7 @@ def test_a_second_copy_places_nothing_and_blank_or_markdown_cells_are_not_the_st
     nb.cells += [copy.deepcopy(nb.cells[2]), _toy_cell("extra = 1\n", "mine-10"), _toy_cell("  \n\n", "blank"),
                  _toy_cell("my notes", "notes", "markdown")]
     found = _match(nb)
-    assert found.own == {-1: [0], 7: [10]}
+    assert found.own == {None: [0], 7: [10]}
     assert found.answer == {2: 3, 4: 5} and found.changed == []
 
 
@@ -625,10 +625,10 @@ def test_an_answer_is_found_by_its_grade_id_whatever_its_id_and_text():
     nb = _handed_in(area_solution="area = lambda r: math.pi * r * r\n")
     nb.cells[2]["id"] = "new-id"
     found = _match(nb)
-    assert found.answer == {2: 2, 4: 4} and found.own == {-1: []} and found.by_signature == []
+    assert found.answer == {2: 2, 4: 4} and found.own == {None: []} and found.by_signature == []
     nb.cells[3].metadata.pop("nbgrader")  # by its cell id alone, a test cell's copy is still claimed
     nb.cells[3].source = "assert False\n"
-    assert _match(nb).changed == [("area_test", "graded")] and _match(nb).own == {-1: []}
+    assert _match(nb).changed == [("area_test", "graded")] and _match(nb).own == {None: []}
 
 
 def test_text_finds_the_stub_and_the_instructors_test_cells_but_never_a_solution(tmp_path):
@@ -639,7 +639,7 @@ def test_text_finds_the_stub_and_the_instructors_test_cells_but_never_a_solution
     nb.cells[3].source = HIDDEN_TEST
     _stripped(nb)
     found = _match(nb)
-    assert found.answer == {2: 2, 4: 4} and found.own == {-1: []}
+    assert found.answer == {2: 2, 4: 4} and found.own == {None: []}
     assert found.by_signature == ["box_solution"] and found.changed == []
     built = assemble(_toy(tmp_path), nb)
     assert not [c for c in built.notebook.cells if "HIDDEN" in c.source]
@@ -722,16 +722,12 @@ def test_names_are_listed_with_commas_and_a_final_and():
                                                                                          "a, b and c"]
 
 
-def test_a_cells_text_grade_id_and_id_are_read_whatever_their_form():
-    """Is a cell's text joined from a list, empty without a source; and are its grade id and id strings or None
-    (missing, empty, not a string, or under metadata that is not a mapping)?"""
+def test_a_cells_text_and_id_are_read_whatever_their_form():
+    """Is a cell's text joined from a list, empty without a source; and is its id a string or None (missing, empty
+    or not a string)? (Its grade id is read by autograder.core.cells, tests/core/test_cells.py.)"""
     assert [assembly._text(c) for c in ({"source": ["a\n", "b"]}, {"source": "c"}, {}, {"source": 7})] == \
         ["a\nb", "c", "", "7"]
     assert assembly._same("\n  a  \n\n b \n\n") == "a\n\n b"
-    metas = [None, "x", {"nbgrader": "x"}, {"nbgrader": {}}, {"nbgrader": {"grade_id": 5}},
-             {"nbgrader": {"grade_id": ""}}, {"nbgrader": {"grade_id": "g"}}]
-    assert [assembly._grade_id({"metadata": m}) for m in metas] == [None] * 6 + ["g"]
-    assert assembly._grade_id({}) is None
     assert [assembly._cell_id(c) for c in ({}, {"id": 5}, {"id": ""}, {"id": "c"})] == [None, None, None, "c"]
 
 
@@ -797,7 +793,7 @@ def test_a_code_cell_without_nbgrader_metadata_is_a_course_cell_never_noted():
     nb.cells[-1].source = "print(area(2))\n"
     found = _match(nb, plus_plain(_toy_notebook(release=False)), plus_plain(_toy_notebook(release=True)))
     assert (found.course[-1].kind, found.course[-1].gid) == ("course", None)
-    assert found.changed == [] and found.own == {-1: []}
+    assert found.changed == [] and found.own == {None: []}
 
 
 def test_an_answer_whose_stub_defines_nothing_is_never_found_by_what_a_cell_defines():
@@ -815,6 +811,6 @@ def test_an_answer_whose_stub_defines_nothing_is_never_found_by_what_a_cell_defi
     nb.cells.append(_toy_cell("def helper():\n    return ANSWER\n", None))
     found = _match(nb, source, release)
     assert found.course[8].stub_names == frozenset()
-    assert found.answer == {2: 2, 4: 4, 8: 8} and found.own == {-1: [], 8: [9]}
+    assert found.answer == {2: 2, 4: 4, 8: 8} and found.own == {None: [], 8: [9]}
     found = _match(_stripped(nb, 8), source, release)
-    assert found.answer == {2: 2, 4: 4} and found.own == {-1: [], 7: [8, 9]} and found.by_signature == []
+    assert found.answer == {2: 2, 4: 4} and found.own == {None: [], 7: [8, 9]} and found.by_signature == []

@@ -23,7 +23,6 @@ from helpers import REPO, open_folder
 LAB = registry.get("lab07_01")
 EXT = registry.get("lab07_01_extensions")
 SUBMISSIONS = LAB.demo_dir
-TEMPLATE = nbformat.read(LAB.release, as_version=4)
 
 
 # -- what the batch grader's tables take from the assignment's declaration -------------------
@@ -126,7 +125,7 @@ def test_demo_class_scores_through_the_sandbox(graded):
         assert got == want, student.name
         assert rows[student.name]["status"] == "ok"
         handed_in = nbformat.read(SUBMISSIONS / f"{student.name}.ipynb", as_version=4)
-        suggested = quality.suggest(handed_in, TEMPLATE, earned=want).points  # with the points it earned here
+        suggested = quality.suggest(handed_in, LAB, earned=want).points  # with the points it earned here
         assert float(rows[student.name]["quality"]) == suggested, student.name
 
 

@@ -20,7 +20,6 @@ from helpers import REPO
 
 LAB = registry.get("lab07_01")
 EXT = registry.get("lab07_01_extensions")
-TEMPLATE = nbformat.read(LAB.release, as_version=4)
 HIDDEN = ("BEGIN HIDDEN TESTS", "autograder.", "checks.check_", "inkernel")
 SIGNATURE = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR"  # a PNG's signature and first chunk header
 PNG = base64.b64encode(SIGNATURE + b"pixels").decode()
@@ -100,7 +99,7 @@ def test_only_real_pngs_are_taken():
 
 def test_code_quality_suggestion_is_shown_with_its_comment():
     """Does the page show the Code Quality points in the gradebook and the comment that explains them?"""
-    suggestion = quality.suggest(None, TEMPLATE)
+    suggestion = quality.suggest(None, LAB)
     result = dict(_result({}), quality={"points": 0.0, "suggested": 0.0, "comment": suggestion.comment, "kept": False})
     sections = _sections(feedback.page(LAB, result, None))
     assert "A suggestion measured on your answer cells" in sections["Code Quality: 0 / 10"]
@@ -210,7 +209,7 @@ def test_top_grasp_only_feedback_shows_images_and_code_quality(demo):
     assert shown and shown == [p for pngs in feedback.figures(LAB, handed_in).values() for p in pngs]
     assert feedback.figures(LAB, handed_in)["frames"], "the top grasp's own frame (pose_render) is drawn"
     result = json.loads((demo / "results" / "bob_top_grasp_only.json").read_text(encoding="utf-8"))
-    suggestion = quality.suggest(handed_in, TEMPLATE, earned=result["criteria"])
+    suggestion = quality.suggest(handed_in, LAB, earned=result["criteria"])
     assert suggestion.points <= 2, suggestion.comment
     assert f"Code Quality: {suggestion.points:g} / 10" in page and html.escape(suggestion.comment) in page
 
@@ -237,7 +236,7 @@ def test_grades_csv_holds_the_code_quality_in_the_gradebook(demo):
     for student, row in rows.items():
         handed_in = nbformat.read(demo / "handed-in" / f"{student}.ipynb", as_version=4)
         earned = {c: float(row[c]) for c in LAB.points_by_criterion()}  # what this grading gave each criterion
-        assert float(row["quality"]) == quality.suggest(handed_in, TEMPLATE, earned=earned).points, student
+        assert float(row["quality"]) == quality.suggest(handed_in, LAB, earned=earned).points, student
         auto = sum(float(row[c]) for c in LAB.points_by_criterion())
         assert float(row["total"]) == auto + float(row["quality"]), student
     assert rows["alice_perfect"]["quality"] == "10"

@@ -109,7 +109,7 @@ SIGNALS = {
 
 def test_reference_solution_scores_full_marks():
     """Does the reference solution get the full 10, with nothing deducted in any part?"""
-    suggestion = quality.suggest(REFERENCE, TEMPLATE)
+    suggestion = quality.suggest(REFERENCE, LAB)
     assert suggestion.points == 10 and suggestion.deductions == (), suggestion.comment
     assert suggestion.answered == suggestion.asked == ASKED >= 11
     assert quality.suggested_points(suggestion.comment) == 10
@@ -118,7 +118,7 @@ def test_reference_solution_scores_full_marks():
 @pytest.mark.parametrize("nb", [nbformat.read(LAB.release, as_version=4), None], ids=["blank_release", "nothing"])
 def test_blank_release_and_no_notebook_score_zero(nb):
     """Does the untouched release (docstrings but no code), or no notebook at all, score 0 and say why?"""
-    suggestion = quality.suggest(nb, TEMPLATE)
+    suggestion = quality.suggest(nb, LAB)
     assert suggestion.points == 0 and suggestion.answered == 0
     assert f"Answered 0 of {ASKED} functions" in suggestion.comment and "execute_pick" in suggestion.comment
 
@@ -128,13 +128,12 @@ def test_the_release_template_decides_what_is_asked(assignment):
     """Is each assignment's reference full marks against its own release, with every one of that release's stubs
     answered, while another assignment's notebook answers only the stubs whose functions it happens to define
     (the extensions' Part 0 holds the main lab's GripperController), never all of them?"""
-    template = nbformat.read(assignment.release, as_version=4)
-    suggestion = quality.suggest(assignment.submission(None), template)
-    asked = quality.measure(None, template).asked
+    suggestion = quality.suggest(assignment.submission(None), assignment)
+    asked = quality.measure(None, nbformat.read(assignment.release, as_version=4)).asked
     assert suggestion.points == 10 and suggestion.answered == suggestion.asked == len(asked) > 0, suggestion.comment
     for other in registry.all_assignments():
         if other.id != assignment.id:
-            foreign = quality.suggest(other.submission(None), template)
+            foreign = quality.suggest(other.submission(None), assignment)
             assert foreign.answered < foreign.asked == len(asked) and foreign.points < 10, foreign.comment
             assert f"Answered {foreign.answered} of {len(asked)} functions" in foreign.comment
 
@@ -142,7 +141,7 @@ def test_the_release_template_decides_what_is_asked(assignment):
 def test_one_answered_function_scores_low():
     """Does a submission that answers only the top grasp get a low score, scaled by what it answered?"""
     nb = nbformat.read(SUBMISSIONS / "bob_top_grasp_only.ipynb", as_version=4)
-    suggestion = quality.suggest(nb, TEMPLATE)
+    suggestion = quality.suggest(nb, LAB)
     assert suggestion.answered == 1 and suggestion.points == _nearest_half(10 / ASKED) <= 1, suggestion.comment
     assert f"scaled by 1/{ASKED}" in suggestion.comment
 
@@ -151,7 +150,7 @@ def test_one_answered_function_scores_low():
 def test_each_signal_costs_its_points_and_is_explained(name):
     """Does each kind of bad code lower its own rubric part by its cost, and does the comment say where?"""
     cell, edit, part, cost, words = SIGNALS[name]
-    suggestion = quality.suggest(_with(cell, edit), TEMPLATE)
+    suggestion = quality.suggest(_with(cell, edit), LAB)
     assert suggestion.points == 10 - cost, suggestion.comment
     assert suggestion.parts[part] == quality.PARTS[part] - cost
     assert all(v == quality.PARTS[p] for p, v in suggestion.parts.items() if p != part), suggestion.parts
@@ -163,7 +162,7 @@ def test_each_signal_costs_its_points_and_is_explained(name):
 def test_longest_function_costs_one_point_per_25_lines_past_50(lines, cost):
     """Is a function of up to 50 code lines free (no deduction listed), and does each further 25 lines cost one more
     point, up to the part's 3?"""
-    suggestion = quality.suggest(_with("pick_solution", lambda s: s + _long_function(lines)), TEMPLATE)
+    suggestion = quality.suggest(_with("pick_solution", lambda s: s + _long_function(lines)), LAB)
     assert suggestion.parts["modular"] == 3 - cost, suggestion.comment
     reason = (f"the longest function, `long_sum` (pick_solution line 36), has {lines} code lines (up to 50 are free, "
               "1 point off beyond that and 1 more per 25 lines)")
@@ -173,22 +172,22 @@ def test_longest_function_costs_one_point_per_25_lines_past_50(lines, cost):
 def test_a_part_never_goes_below_zero():
     """Do five undocumented functions take the 3 documented points, and no more?"""
     extra = "".join(f"\n\ndef helper_{i}(x):\n    return x + {i}\n" for i in range(5))
-    suggestion = quality.suggest(_with("side_solution", lambda s: s + extra), TEMPLATE)
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + extra), LAB)
     assert suggestion.parts["documented"] == 0 and suggestion.points == 7, suggestion.comment
     assert "and 0 more" not in suggestion.comment and "helper_4" in suggestion.comment
 
 
 def test_noqa_comments_do_not_hide_findings():
     """Is an unused import still deducted when the student silences it with '# noqa'?"""
-    suggestion = quality.suggest(_with("pick_solution", lambda s: "import os  # noqa: F401\n" + s), TEMPLATE)
+    suggestion = quality.suggest(_with("pick_solution", lambda s: "import os  # noqa: F401\n" + s), LAB)
     assert suggestion.parts["clean"] == 3 and "(F401)" in suggestion.comment, suggestion.comment
-    suggestion = quality.suggest(_with("pick_solution", lambda s: "# ruff: noqa\nimport os\n" + s), TEMPLATE)
+    suggestion = quality.suggest(_with("pick_solution", lambda s: "# ruff: noqa\nimport os\n" + s), LAB)
     assert "`os` imported but unused (F401)" in suggestion.comment, suggestion.comment
 
 
 def test_a_cell_that_does_not_parse_costs_clean_points_and_its_functions():
     """Does an answer cell with a syntax error cost 2 clean points and count its functions as unanswered?"""
-    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\ndef broken(:\n"), TEMPLATE)
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\ndef broken(:\n"), LAB)
     assert suggestion.parts == {"documented": 3, "modular": 3, "clean": 2}, suggestion.comment
     assert suggestion.answered == ASKED - 1 and suggestion.points == _nearest_half(8 * (ASKED - 1) / ASKED)
     assert "side_solution is not valid Python (line 35" in suggestion.comment
@@ -199,7 +198,7 @@ def test_the_projects_ruff_configuration_does_not_leak_in():
     """Are unsorted imports (isort, which this repository's ruff config selects) left alone in answers?"""
     imports = ('import sys\nimport json\n\n\ndef dumps_argv():\n    """argv as JSON."""\n'
                "    return json.dumps(sys.argv)\n")
-    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\n\n" + imports), TEMPLATE)
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + "\n\n" + imports), LAB)
     assert suggestion.points == 10, suggestion.comment
     own = subprocess.run([sys.executable, "-m", "ruff", "check", "--stdin-filename", "answer.py", "-"], cwd=REPO,
                          input=imports, capture_output=True, text=True)
@@ -212,20 +211,20 @@ def test_imports_are_used_across_cells():
     nb = _with("pose_solution", lambda s: "import math\n" + s)
     side = next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "side_solution")
     side.source += use
-    assert quality.suggest(nb, TEMPLATE).points == 10
+    assert quality.suggest(nb, LAB).points == 10
 
 
 def test_a_huge_cell_is_not_measured_and_costs_like_one_that_does_not_parse():
     """Is an answer cell of more than MAX_CELL_CHARS left unmeasured, costing 2 clean points and its functions?"""
     filler = "\n# padding" * (quality.MAX_CELL_CHARS // 10 + 1)
-    suggestion = quality.suggest(_with("side_solution", lambda s: s + filler), TEMPLATE)
+    suggestion = quality.suggest(_with("side_solution", lambda s: s + filler), LAB)
     assert suggestion.parts["clean"] == 2 and suggestion.answered == ASKED - 1, suggestion.comment
     assert f"side_solution is longer than {quality.MAX_CELL_CHARS} characters" in suggestion.comment
 
 
 def test_marker_is_read_back_only_from_suggestions():
     """Is the suggested score read back from a suggestion's comment, and from no other comment?"""
-    unused_import = quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1]), TEMPLATE)
+    unused_import = quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1]), LAB)
     assert quality.suggested_points(unused_import.comment) == 9
     assert quality.suggested_points("Nice work; 9 / 10 from me") is None
     assert quality.suggested_points(None) is None
@@ -269,7 +268,7 @@ def test_every_stub_variant_scores_zero(body, earned):
     nb = _release_with(body)
     text = "\n".join(c.source for c in nb.cells)
     assert all(f"    {line}\n" in text for line in body.split("\n") if line), "the variant was put in"
-    suggestion = quality.suggest(nb, TEMPLATE, earned=earned)
+    suggestion = quality.suggest(nb, LAB, earned=earned)
     assert suggestion.points == 0 and suggestion.answered == 0 and suggestion.asked == ASKED, suggestion.comment
     assert f"Answered 0 of {ASKED} functions; still stubs or missing: " in suggestion.comment
     assert all(f"`{name}`" in suggestion.comment for name in quality.measure(None, TEMPLATE).asked)
@@ -280,9 +279,9 @@ def test_a_body_that_does_something_is_no_stub(body):
     """Is a body that is none of the stub variants (it returns a value, raises another error, or computes) counted as
     written, so that only the points its criterion earned can still count it out?"""
     nb = _release_with(body)
-    assert quality.suggest(nb, TEMPLATE).answered == ASKED
+    assert quality.suggest(nb, LAB).answered == ASKED
     nothing = dict.fromkeys(FULL, 0.0)
-    assert quality.suggest(nb, TEMPLATE, earned=nothing).answered == 2, \
+    assert quality.suggest(nb, LAB, earned=nothing).answered == 2, \
         "only the side grasp and required_grip_force carry no points"
 
 
@@ -290,8 +289,8 @@ def test_a_release_whose_stubs_return_none_suggests_zero():
     """Is the blank release with every 'raise NotImplementedError()' replaced by 'return None' (measured earlier: 10
     out of 10) suggested 0, with or without the points per criterion?"""
     nb = _release_with("return None")
-    assert quality.suggest(nb, TEMPLATE).points == 0
-    assert quality.suggest(nb, TEMPLATE, earned=FULL).points == 0
+    assert quality.suggest(nb, LAB).points == 0
+    assert quality.suggest(nb, LAB, earned=FULL).points == 0
 
 
 @pytest.mark.parametrize("criterion", [c.name for c in LAB.auto_criteria])
@@ -300,7 +299,7 @@ def test_a_real_body_whose_criterion_earned_nothing_is_unanswered(criterion):
     criterion's answer cell count as unanswered (real bodies though they are), named in the comment?"""
     asked_in = quality.measure(None, TEMPLATE).asked_in
     theirs = [name for name, cell in asked_in.items() if cell.startswith(f"{criterion}_")]
-    suggestion = quality.suggest(REFERENCE, TEMPLATE, earned=dict(FULL, **{criterion: 0.0}))
+    suggestion = quality.suggest(REFERENCE, LAB, earned=dict(FULL, **{criterion: 0.0}))
     assert theirs and suggestion.answered == ASKED - len(theirs), suggestion.comment
     assert suggestion.points == _nearest_half(10 * (ASKED - len(theirs)) / ASKED)
     assert "written, but their criterion earned no autograded point: " in suggestion.comment
@@ -314,8 +313,8 @@ def test_a_function_belongs_to_the_criterion_the_release_asks_it_in():
     side = next(c for c in pick.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "side_solution")
     side.source += "\n\n" + next(c.source for c in REFERENCE.cells
                                  if c.metadata.get("nbgrader", {}).get("grade_id") == "pick_solution")
-    assert quality.suggest(pick, TEMPLATE, earned=FULL).answered == ASKED
-    moved = quality.suggest(pick, TEMPLATE, earned=dict(FULL, pick=0.0))
+    assert quality.suggest(pick, LAB, earned=FULL).answered == ASKED
+    moved = quality.suggest(pick, LAB, earned=dict(FULL, pick=0.0))
     assert moved.answered == ASKED - 1 and "`execute_pick` (pick)" in moved.comment, moved.comment
 
 
@@ -326,16 +325,16 @@ def test_a_function_that_carries_no_points_counts_when_it_is_no_stub(cell, funct
     side grasp, the slip exercise's grip force) still count as answered when it is written, and not when it is a stub
     variant?"""
     nothing = dict.fromkeys(FULL, 0.0)
-    suggestion = quality.suggest(REFERENCE, TEMPLATE, earned=nothing)
+    suggestion = quality.suggest(REFERENCE, LAB, earned=nothing)
     assert suggestion.answered == 2 and f"`{function}`" not in suggestion.comment, suggestion.comment
     stubbed = _with(cell, lambda s: s.split("    ### BEGIN SOLUTION")[0] + "    pass\n")
-    assert quality.suggest(stubbed, TEMPLATE, earned=nothing).answered == 1
+    assert quality.suggest(stubbed, LAB, earned=nothing).answered == 1
 
 
 def test_the_reference_with_full_points_suggests_what_it_did():
     """Does the reference, every criterion at full points, still get 10 with all functions answered and the very
     comment it gets without grades?"""
-    graded, ungraded = quality.suggest(REFERENCE, TEMPLATE, earned=FULL), quality.suggest(REFERENCE, TEMPLATE)
+    graded, ungraded = quality.suggest(REFERENCE, LAB, earned=FULL), quality.suggest(REFERENCE, LAB)
     assert graded == ungraded and graded.points == 10 and graded.answered == ASKED, graded.comment
 
 
@@ -429,7 +428,7 @@ def _fake_ruff(monkeypatch, returncode: int = 1, stdout: str = "[]", stderr: str
 def test_the_comment_on_the_reference_word_for_word():
     """Is the reference's comment exactly the score line, a blank line, 'nothing to deduct' for each part and the
     count of answered functions, with no word about ruff?"""
-    comment = quality.suggest(REFERENCE, TEMPLATE).comment
+    comment = quality.suggest(REFERENCE, LAB).comment
     assert comment == PREAMBLE.format(10) + NOTHING_TO_DEDUCT + "\n- Answered 12 of 12 functions."
 
 
@@ -450,7 +449,7 @@ def test_the_comment_on_nothing_handed_in_word_for_word():
 def test_missing_and_unearned_functions_are_named_word_for_word():
     """With execute_pick gone and the control criterion at 0 points, does the comment name the missing function, then
     each control method with its criterion, in the release's order, and scale the 10 points by 4/12 (3.5)?"""
-    suggestion = quality.suggest(_answering(pick_solution=""), TEMPLATE, earned=dict(FULL, control=0.0))
+    suggestion = quality.suggest(_answering(pick_solution=""), LAB, earned=dict(FULL, control=0.0))
     methods = ", ".join(f"`{name}` (control)" for name in ASKED_NAMES[1:8])
     assert suggestion.comment == PREAMBLE.format(3.5) + NOTHING_TO_DEDUCT + (
         "\n- Answered 4 of 12 functions; still stubs or missing: `execute_pick`; written, but their criterion earned "
@@ -488,7 +487,7 @@ def test_a_comment_names_six_deductions_per_part_and_counts_the_others():
 
 def test_without_asked_functions_the_parts_are_the_score():
     """When the release asks for no function, are the parts' points the score, unscaled, with no 'Answered' line?"""
-    suggestion = quality.score(_signals(), earned={"pose": 0.0})
+    suggestion = quality.score(_signals(), earned=quality.Earned(LAB, {"pose": 0.0}))
     assert (suggestion.points, suggestion.answered, suggestion.asked) == (10, 0, 0)
     assert suggestion.comment == PREAMBLE.format(10) + NOTHING_TO_DEDUCT
 
@@ -499,24 +498,26 @@ def test_a_criterion_must_earn_one_point_for_its_functions_to_count(points, answ
     exactly 1 included, and not when it earned 0.99 or nothing?"""
     signals = _signals([_fn("execute_pick", "pick_solution")], asked=["execute_pick"],
                        asked_in={"execute_pick": "pick_solution"})
-    assert quality.score(signals, {"pose": 20.0, "pick": points}).answered == answered
+    assert quality.score(signals, quality.Earned(LAB, {"pose": 20.0, "pick": points})).answered == answered
 
 
 def test_an_asked_function_placed_in_no_cell_carries_no_points():
     """Is a written function that the signals place in no answer cell (no asked_in entry) counted as answered whatever
     the criteria earned, like a function whose cell carries no points?"""
     signals = _signals([_fn("helper")], asked=["helper"])
-    assert signals.unearned({"pose": 0.0}) == () and quality.score(signals, {"pose": 0.0}).answered == 1
+    earned = quality.Earned(LAB, {"pose": 0.0})
+    assert signals.unearned(earned) == () and quality.score(signals, earned).answered == 1
 
 
-def test_a_cell_belongs_to_the_first_criterion_its_grade_id_starts_with():
-    """Is an answer cell's criterion the first criterion whose name and '_' begin the cell's grade id, and None when
-    no criterion's does?"""
-    earned = {"pick": 0.0, "pick_extra": 5.0, "pose": 1.0}
-    assert quality.criterion_of("pick_extra_solution", earned) == "pick"
-    assert quality.criterion_of("pose_solution", earned) == "pose"
-    assert quality.criterion_of("picking_solution", earned) is None
-    assert quality.criterion_of("side_solution", earned) is None
+def test_a_cell_belongs_to_the_criterion_the_rubric_gives_its_grade_id():
+    """Is an answer cell's criterion the one the assignment's rubric gives its grade id (the first whose name and '_'
+    begin it), and None when no criterion's does, when its criterion is graded by hand, or when the points earned
+    do not name it?"""
+    earned = quality.Earned(LAB, FULL)
+    assert earned.criterion("pick_extra_solution") == "pick" and earned.criterion("pose_solution") == "pose"
+    assert earned.criterion("picking_solution") is earned.criterion("side_solution") is None
+    assert earned.criterion("quality_solution") is None and LAB.criterion_of("quality_solution").manual
+    assert quality.Earned(LAB, {"pose": 1.0}).criterion("pick_solution") is None
 
 
 @pytest.mark.parametrize(("value", "rounded"), [(0.0, 0.0), (0.24, 0.0), (0.25, 0.5), (0.74, 0.5), (0.75, 1.0),
@@ -542,7 +543,7 @@ def test_magic_and_shell_lines_are_blanked_where_they_stand():
     pick = _cell(REFERENCE, "pick_solution").source
     nb = _answering(pick_solution="%matplotlib inline\n  !pip install mujoco\nimport os\n" + pick)
     assert quality.answer_cells(nb, TEMPLATE)[2] == quality.Answer("pick_solution", "\n\nimport os\n" + pick)
-    assert quality.suggest(nb, TEMPLATE).deductions == (
+    assert quality.suggest(nb, LAB).deductions == (
         quality.Deduction("clean", 1.0, "pick_solution line 3: `os` imported but unused (F401)"),)
 
 
@@ -792,7 +793,7 @@ def _set_by_hand(root, student: str, points: float) -> None:
 def test_suggestion_is_the_manual_score_and_comment_in_formgrader(course_root):
     """Is the suggestion stored as quality_code's manual score and comment, and does it reach grades.csv?"""
     gradebook.record(course_root, LAB, "ann", {"pose_position": 7.0}, None)
-    suggestion = quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1]), TEMPLATE)
+    suggestion = quality.suggest(_with("pick_solution", SIGNALS["unused_import"][1]), LAB)
     standing = gradebook.record_quality(course_root, LAB, "ann", suggestion)
     assert (standing.points, standing.kept) == (9.0, False)
     with _db(course_root) as gb:
@@ -811,9 +812,9 @@ def test_suggestion_is_the_manual_score_and_comment_in_formgrader(course_root):
 def test_a_score_changed_by_hand_is_kept(course_root):
     """When an instructor changed the suggested score, does a new suggestion leave their score alone?"""
     gradebook.record(course_root, LAB, "bea", {}, None)
-    gradebook.record_quality(course_root, LAB, "bea", quality.suggest(REFERENCE, TEMPLATE))
+    gradebook.record_quality(course_root, LAB, "bea", quality.suggest(REFERENCE, LAB))
     _set_by_hand(course_root, "bea", 6.0)
-    standing = gradebook.record_quality(course_root, LAB, "bea", quality.suggest(None, TEMPLATE))
+    standing = gradebook.record_quality(course_root, LAB, "bea", quality.suggest(None, LAB))
     assert standing.kept and standing.points == 6.0 and standing.suggested == 0.0
     assert course.scores(course_root, LAB)["bea"].quality == 6.0
 
@@ -822,8 +823,8 @@ def test_a_score_changed_by_hand_is_kept(course_root):
 def test_an_unchanged_suggestion_is_replaced_by_the_new_one(course_root):
     """When the score in the gradebook is still the last suggestion, does a regrade replace it?"""
     gradebook.record(course_root, LAB, "cat", {}, None)
-    gradebook.record_quality(course_root, LAB, "cat", quality.suggest(REFERENCE, TEMPLATE))
-    standing = gradebook.record_quality(course_root, LAB, "cat", quality.suggest(None, TEMPLATE))
+    gradebook.record_quality(course_root, LAB, "cat", quality.suggest(REFERENCE, LAB))
+    standing = gradebook.record_quality(course_root, LAB, "cat", quality.suggest(None, LAB))
     assert not standing.kept and standing.points == 0.0
     assert course.scores(course_root, LAB)["cat"].quality == 0.0
 
@@ -833,7 +834,7 @@ def test_a_score_graded_by_hand_before_any_suggestion_is_kept(course_root):
     """Is a Code Quality score an instructor entered before the first suggestion kept, comment and all?"""
     gradebook.record(course_root, LAB, "dan", {}, None)
     _set_by_hand(course_root, "dan", 8.0)
-    standing = gradebook.record_quality(course_root, LAB, "dan", quality.suggest(REFERENCE, TEMPLATE))
+    standing = gradebook.record_quality(course_root, LAB, "dan", quality.suggest(REFERENCE, LAB))
     assert standing.kept and standing.points == 8.0
     with _db(course_root) as gb:
         assert gb.find_comment("quality_code", LAB.notebook_id, LAB.id, "dan").manual_comment is None
