@@ -32,6 +32,7 @@ from autograder.assignments.lab07_01_extensions import judges as ext_judges
 from autograder.assignments.lab07_01_extensions import reference as reference_ext
 from autograder.assignments.lab07_01_extensions.cases import make_cases as make_ext_cases
 from autograder.assignments.lab07_01_extensions.oracles import synthesis
+from autograder.core import registry
 from autograder.core.picks import PickOutcome
 from autograder.core.recording import scene, variant_from
 from autograder.core.replay import Replay
@@ -62,7 +63,7 @@ def passes(module: ModuleType, ctx: SimpleNamespace, row: Row, side: Callable) -
         for name, value in patches.items():
             stack.enter_context(mock.patch.object(module, name, value))
         try:
-            module.JUDGES[row.judge](ctx.cases, evidence)
+            getattr(module, row.judge)(ctx.cases, evidence)
         except Fail:
             return False
     return True
@@ -533,9 +534,10 @@ TABLES = {"lab07_01": (lab_judges, LAB07_01_BOUNDARIES, lab_context),
 
 @pytest.mark.parametrize("assignment", sorted(TABLES))
 def test_every_judge_has_boundary_rows(assignment):
-    """Does every judge in the assignment's JUDGES have at least one boundary row, and every row a real judge?"""
-    module, rows, _ = TABLES[assignment]
-    assert {row.judge for row in rows} == set(module.JUDGES)
+    """Does every judge of the assignment (its declared cells' judges) have at least one boundary row, and every row
+    a real judge?"""
+    _, rows, _ = TABLES[assignment]
+    assert {row.judge for row in rows} == set(registry.get(assignment).judges)
 
 
 def test_the_metric_rows_meet_both_regimes():

@@ -316,10 +316,3 @@ def metrics_score(cases, evidence) -> dict:
         _close(number(got["quality_score"], "quality_score"), want["quality_score"], 1e-4, "quality_score", case,
                SCORE_RULE)
     return {}
-
-
-JUDGES = {fn.__name__: fn for fn in (
-    pose_position, pose_orientation, pose_width, control_reach, control_width, control_force,
-    pick_lift, pick_hold, pick_contacts, pick_table, metrics_contacts, metrics_force, metrics_span, metrics_score)}
-
-

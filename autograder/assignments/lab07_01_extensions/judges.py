@@ -512,10 +512,3 @@ def reactive_gentle(cases, evidence) -> dict:
                        f"pushed with {outcome.grip_peak:.1f} N (allowed {GRIP_GENTLE:.0f} N): squeeze harder only "
                        "when it slips")
     return {"grip_peak_n": [o.grip_peak for _, o in outcomes]}
-
-
-JUDGES = {fn.__name__: fn for fn in (
-    synthesis_candidates, synthesis_feasible, synthesis_ranking, perception_position, perception_yaw, perception_size,
-    closure_contacts, closure_cone, closure_wrenches, closure_epsilon, closure_degenerate,
-    reactive_slip, reactive_holds, reactive_gentle)}
-

@@ -110,7 +110,7 @@ GARBAGE = [None, 1, "x", [], {"traces": 3}, {"traces": [None, None]},
            {"traces": [{"initial": "a", "ctrl": [], "checkpoints": []}] * 2},
            {"outputs": [{"ok": True, "value": {"__eq__": 1}}] * 6}]
 def _garbage_cases():
-    for gid in sorted(judges.JUDGES):
+    for gid in sorted(LAB.judges):
         for g in GARBAGE:
             yield pytest.param(g, gid, id=f"{gid}-{g!r}"[:60])
 
@@ -120,7 +120,7 @@ def test_garbage_evidence_scores_zero_without_crashing(cases, garbage, grade_id)
     """Does the judge itself turn unreadable evidence of any shape into a Fail with a message, never into an
     exception of another kind (which judge() would only hide behind a generic message)?"""
     with pytest.raises(Fail) as failed:
-        judges.JUDGES[grade_id](cases, garbage)
+        LAB.judges[grade_id](cases, garbage)
     assert str(failed.value)
     assert not verdict_of(grade_id, cases, garbage).passed
 
@@ -329,7 +329,7 @@ def message(name: str, cases: dict, evidence, **patches) -> str:
         for attr, value in patches.items():
             stack.enter_context(mock.patch.object(judges, attr, value))
         with pytest.raises(Fail) as failed:
-            judges.JUDGES[name](cases, evidence)
+            LAB.judges[name](cases, evidence)
     return str(failed.value)
 
 
@@ -338,7 +338,7 @@ def measured(name: str, cases: dict, evidence, **patches):
     with contextlib.ExitStack() as stack:
         for attr, value in patches.items():
             stack.enter_context(mock.patch.object(judges, attr, value))
-        return judges.JUDGES[name](cases, evidence)
+        return LAB.judges[name](cases, evidence)
 
 
 @pytest.fixture(scope="module")
@@ -351,12 +351,13 @@ def lab():
 
 
 def test_the_table_holds_every_judge_under_its_own_name():
-    """Does JUDGES hold exactly the fourteen graded cells of the lab, each under the name of its judge?"""
-    assert list(judges.JUDGES) == [
+    """Do the assignment's judges hold exactly the fourteen graded cells of the lab, in the notebook's order, each
+    under the name of its judge?"""
+    assert list(LAB.judges) == [
         "pose_position", "pose_orientation", "pose_width", "control_reach", "control_width", "control_force",
         "pick_lift", "pick_hold", "pick_contacts", "pick_table", "metrics_contacts", "metrics_force",
         "metrics_span", "metrics_score"]
-    assert all(fn.__name__ == name for name, fn in judges.JUDGES.items())
+    assert all(fn.__name__ == name for name, fn in LAB.judges.items())
 
 
 def test_field_reads_a_dict_and_nothing_else():
@@ -617,7 +618,7 @@ def test_a_width_exactly_1_mm_off_passes_and_one_float_more_fails():
 def test_the_verdict_carries_the_judges_message():
     """Does judge() hand the student exactly the judge's message as a failed verdict?"""
     evidence = pose_outputs(moved(1, (0.0, 0.0, 0.004)))
-    verdict = judge("pose_position", POSES, evidence, judges.JUDGES)
+    verdict = judge("pose_position", POSES, evidence, LAB.judges)
     assert not verdict.passed and verdict.message == (
         f"grasp position is more than 1 mm from where it should be (off in height) for a {BOX_TEXT}. {POSITION_RULE}")
 

@@ -71,20 +71,20 @@ def inputs(cases):
     return Inputs(json.loads(files["cases.json"]), files=files)
 
 
-@pytest.mark.parametrize("grade_id", sorted(ext_judges.JUDGES))
+@pytest.mark.parametrize("grade_id", sorted(EXT.judges))
 def test_garbage_evidence_fails_with_a_message_and_never_crashes(cases, grade_id):
     """Does every judge turn unreadable evidence, of the wrong length or with nonsense values (NaN, wrong types
     and shapes, errors without text), into a Fail with a message, never into an exception of another kind?"""
     for evidence in (None, 3, "x", [], {}, {"outputs": None}, *_garbage(grade_id, cases)):
         with pytest.raises(Fail) as failed:
-            ext_judges.JUDGES[grade_id](cases, evidence)
+            EXT.judges[grade_id](cases, evidence)
         assert str(failed.value), (grade_id, evidence)
 
 
-@pytest.mark.parametrize("grade_id", sorted(ext_judges.JUDGES))
+@pytest.mark.parametrize("grade_id", sorted(EXT.judges))
 def test_the_reference_passes(cases, inputs, grade_id):
     """Does the reference's own evidence pass each of the 14 judges, on this student's cases?"""
-    assert len(ext_judges.JUDGES) == 14
+    assert len(EXT.judges) == 14
     verdict = judge(grade_id, cases, _reference_evidence(grade_id, inputs), EXT.judges)
     assert verdict.passed, verdict.message
 
@@ -253,7 +253,7 @@ def outputs(*records) -> dict:
 def message(grade_id: str, cases: dict, evidence) -> str:
     """The message of the Fail that judge ``grade_id`` raises on ``evidence``."""
     with pytest.raises(Fail) as failed:
-        ext_judges.JUDGES[grade_id](cases, evidence)
+        EXT.judges[grade_id](cases, evidence)
     return str(failed.value)
 
 
@@ -1178,7 +1178,7 @@ def test_degenerate_sets_are_the_four_named_ones():
     the sets there are?"""
     cases = {"closure": {"degenerate": [[], [], []]}}
     verdict = judge("closure_degenerate", cases, outputs(*[ok([False, 0.0, 0, "none"])] * 3),
-                    ext_judges.JUDGES)
+                    EXT.judges)
     assert not verdict.passed and verdict.message == "the evidence of this test is unreadable (ValueError)"
 
 
@@ -1323,7 +1323,7 @@ def reactive(grade_id: str, *outcomes: PickOutcome):
     cases = {"reactive": {grade_id.split("_")[1]: [{"variant": BOX}] * len(outcomes)}}
     with mock.patch.object(ext_judges, "pick_outcomes", lambda *a, **k: list(outcomes)):
         try:
-            return ext_judges.JUDGES[grade_id](cases, {"traces": [{}] * len(outcomes)})
+            return EXT.judges[grade_id](cases, {"traces": [{}] * len(outcomes)})
         except Fail as exc:
             return str(exc)
 
