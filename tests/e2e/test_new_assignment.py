@@ -1,8 +1,8 @@
 """A new assignment needs no engine change: a tiny one is graded end to end by nbgrader and by the batch grader.
 
 The course is copied (every tracked file, as it is in the working tree) to a scratch folder; the
-fixture package ``tests/fixtures/tiny_lift`` goes to ``autograder/assignments/tiny_lift`` of the
-copy, beside an instructor notebook written here. Nothing else of the copy changes.
+fixture package ``tests/fixtures/tiny_lift`` goes into the copy's ``autograder/assignments/`` as
+``tiny_lift``, beside an instructor notebook written here. Nothing else of the copy changes.
 """
 
 from __future__ import annotations
