@@ -12,6 +12,7 @@ starts, after the evidence of the cells before it is sealed.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
@@ -30,14 +31,14 @@ from nbclient.exceptions import CellTimeoutError, DeadKernelError
 from nbclient.util import ensure_async, run_sync
 
 import autograder
-from autograder.core import cells
 from autograder.core.assignment import Assignment
 from autograder.core.verdict import Verdict
 from autograder.engine.channel import Channel
-from autograder.engine.sandbox import Cgroup, Limits, kernel_argv, write_kernelspec
+from autograder.engine.sandbox import Cgroup, Limits, ipc_connection, kernel_argv, write_kernelspec
 
 # A kernel stopped mid-cell leaves nbclient's output poller pending; asyncio would log that as an error.
 logging.getLogger("asyncio").setLevel(logging.CRITICAL)
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -124,141 +125,227 @@ class _Client(NotebookClient):
         return super().output(outs, msg, display_id, cell_index)
 
 
-def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...], *,
-                 limits: Limits, sandboxed: bool = True) -> RunResult:
-    """Execute ``nb`` of ``assignment`` in a fresh sandboxed kernel with ``cases`` as its hidden inputs."""
-    graded_set = set(graded)
-    stages = {c.grade_id: c.stage for c in assignment.cells}
-    decided: dict[str, bool] = {}  # late file -> staged or withheld
-    staged: dict[str, bytes] = {}
-    judged: dict[str, Verdict] = {}
-    notes: list[str] = []
-    with tempfile.TemporaryDirectory(prefix="grasplab-run-") as tmp:
-        tmp_path = Path(tmp)
-        work, box, channel_dir, runtime = (tmp_path / n for n in ("work", "harness", "channel", "runtime"))
-        for d in (work, box, channel_dir, runtime):
-            d.mkdir()
-        # The kernel runs as another user: it may pass through the run folder and the channel's, and write in `work`.
-        os.chmod(tmp_path, 0o711)
-        os.chmod(work, 0o777)
-        os.chmod(channel_dir, 0o711)
-        stage_harness(assignment, box, cases)
-        channel = Channel(channel_dir / "records", sandboxed=sandboxed, max_bytes=assignment.record_budget_bytes)
-        cgroup = Cgroup(limits) if sandboxed else None
-        argv = kernel_argv(work=work, harness=box, channel=channel.path, limits=limits, sandboxed=sandboxed,
-                           cgroup=cgroup, mounts=tmp_path / "mounts")
-        # The connection file and the kernel's ipc sockets live in `work`, which the sandbox binds.
-        name = write_kernelspec(tmp_path / "kernels", argv)
-        # An asynchronous client: a blocking one waits on output forever and never times a cell out.
-        km = AsyncKernelManager(kernel_name=name, transport="ipc", ip=str(work / "kernel-ipc"),
-                           connection_file=str(work / "kernel.json"))
-        km.kernel_spec_manager = KernelSpecManager(kernel_dirs=[str(tmp_path / "kernels")])
-        sealed: dict[str, dict] = {}
-        refused: dict[str, str] = {}
-        early: dict[str, frozenset] = {}  # "sealed": the cells sealed when the first late file was staged
-        state = {"timed_out": False}
+def _gid(cell) -> str | None:
+    return cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
 
-        runs = {c.grade_id: c.run or c.grade_id for c in assignment.cells}
 
-        def on_cell_start(cell, cell_index, **_):
-            # Once a late file is staged, a student's own cell is not numbered: which one the kernel died in would
-            # be a number the student's code chooses (see docs/threat-model.md).
-            state["cell"] = (f"cell {cells.grade_id(cell)}" if cells.grade_id(cell)
-                             else "one of your own cells" if staged else f"cell number {cell_index}")
-            process = getattr(km.provisioner, "process", None) if km.provisioner else None
-            if process is not None:
-                channel.attach(process.pid)
-            if cells.grade_id(cell) in graded_set:
-                channel.open({runs[cells.grade_id(cell)]})
-            for name in stages.get(cells.grade_id(cell), ()):
-                if name not in decided:
-                    late = assignment.late_files[name]
-                    decided[name] = not (late.unless_passed and all(passed(g) for g in late.unless_passed))
-                    if decided[name]:
-                        early.setdefault("sealed", frozenset(sealed))
-                        staged[name] = late.make(cases)
-                        (box / name).write_bytes(staged[name])
-                    note = late.note_staged if decided[name] else late.note_withheld
-                    if note:
-                        notes.append(note)
+def _kernel_process(km: AsyncKernelManager) -> subprocess.Popen | None:
+    """The process ``km`` started the kernel as (bubblewrap's, or the kernel's own), or None before it starts."""
+    return getattr(km.provisioner, "process", None) if km.provisioner else None
 
-        def passed(gid: str) -> bool:
-            if gid not in sealed:
-                return False
-            if gid not in judged:
-                judged[gid] = assignment.judge(gid, cases, sealed[gid])
-            return judged[gid].passed
 
-        def on_cell_executed(cell, cell_index, execute_reply=None, **_):
-            channel.close()
-            gid = cells.grade_id(cell)
-            if gid in graded_set and gid not in sealed and runs[gid] in channel.sealed:
-                sealed[gid] = channel.sealed[runs[gid]]
-            elif gid in graded_set and gid not in sealed and runs[gid] in channel.oversized:
-                refused[gid] = channel.oversized[runs[gid]]
+def _kill_kernel(km: AsyncKernelManager) -> None:
+    """SIGKILL the kernel's process, if it has one (a process that is gone already is left alone)."""
+    process = _kernel_process(km)
+    if process is not None:
+        try:
+            process.kill()
+        except OSError:
+            pass
 
-        client = _Client(nb, km=km, timeout=limits.cell_timeout_s, allow_errors=True, output_budget=limits.output_bytes,
-                         on_cell_start=on_cell_start, on_cell_executed=on_cell_executed,
-                         resources={"metadata": {"path": str(work)}}, shutdown_kernel="immediate")
 
-        def kill():
-            state["timed_out"] = True
-            if cgroup is not None:
-                cgroup.kill_all()
-            process = getattr(km.provisioner, "process", None) if km.provisioner else None
-            if process is not None:
-                try:
-                    process.kill()
-                except OSError:
-                    pass
+def _make_folders(run_dir: Path) -> tuple[Path, Path, Path]:
+    """The run's folders under ``run_dir``, made: (work, harness, channel).
 
-        def execute():
-            try:
-                client.execute(cwd=str(work), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            except BaseException as exc:  # noqa: BLE001 - handed to the grading thread below
-                state["error"] = exc
+    The kernel runs as another user: it may pass through ``run_dir`` and the channel's folder, and write in
+    ``work`` (which also holds the connection file and the kernel's ipc sockets: the sandbox binds it).
+    """
+    work, box, channel_dir, runtime = (run_dir / n for n in ("work", "harness", "channel", "runtime"))
+    for d in (work, box, channel_dir, runtime):
+        d.mkdir()
+    os.chmod(run_dir, 0o711)
+    os.chmod(work, 0o777)
+    os.chmod(channel_dir, 0o711)
+    return work, box, channel_dir
 
-        # The notebook runs in its own thread, so that the wall-clock limit holds even if the
-        # kernel client never notices that the kernel is gone.
-        thread = threading.Thread(target=execute, daemon=True)
-        thread.start()
-        deadline = time.monotonic() + limits.wall_s
+
+def _kernel_manager(run_dir: Path, work: Path, argv: list[str]) -> AsyncKernelManager:
+    """An asynchronous kernel manager for the kernelspec ``argv``, over ipc sockets in ``work``.
+
+    Asynchronous, because a blocking client waits on output forever and never times a cell out.
+    """
+    name = write_kernelspec(run_dir / "kernels", argv)
+    km = AsyncKernelManager(kernel_name=name, **ipc_connection(work))
+    km.kernel_spec_manager = KernelSpecManager(kernel_dirs=[str(run_dir / "kernels")])
+    return km
+
+
+class _Run:
+    """What one run knows while its notebook executes: the hooks nbclient calls, the watch, and the outcome.
+
+    The hooks (:meth:`on_cell_start`, :meth:`on_cell_executed`) run in the thread that executes the notebook;
+    everything else in the grading thread, which reads the state only once that thread is done or given up on.
+    """
+
+    def __init__(self, assignment: Assignment, cases: dict, graded: tuple[str, ...], *, box: Path,
+                 channel: Channel, km: AsyncKernelManager, cgroup: Cgroup | None) -> None:
+        self.assignment, self.cases, self.graded = assignment, cases, set(graded)
+        self.box, self.channel, self.km, self.cgroup = box, channel, km, cgroup
+        self.stages = {c.grade_id: c.stage for c in assignment.cells}
+        self.runs = {c.grade_id: c.run or c.grade_id for c in assignment.cells}
+        self.decided: dict[str, bool] = {}  # late file -> staged or withheld
+        self.staged: dict[str, bytes] = {}
+        self.judged: dict[str, Verdict] = {}
+        self.notes: list[str] = []
+        self.sealed: dict[str, dict] = {}
+        self.refused: dict[str, str] = {}
+        self.early: frozenset | None = None  # the cells sealed when the first late file was staged
+        self.cell = "a cell"  # the cell that last started, as the run's message names it
+        self.timed_out = self.died = False
+        self.error: BaseException | None = None
+        self.thread: threading.Thread | None = None  # the one that executes the notebook, once started
+
+    def on_cell_start(self, cell, cell_index, **_) -> None:
+        """Attach the channel, open a graded cell's window, and stage the late files this cell needs."""
+        # Once a late file is staged, a student's own cell is not numbered: which one the kernel died in would
+        # be a number the student's code chooses (see docs/threat-model.md).
+        self.cell = (f"cell {_gid(cell)}" if _gid(cell) else "one of your own cells" if self.staged
+                     else f"cell number {cell_index}")
+        process = _kernel_process(self.km)
+        if process is not None:
+            self.channel.attach(process.pid)
+        if _gid(cell) in self.graded:
+            self.channel.open({self.runs[_gid(cell)]})
+        for name in self.stages.get(_gid(cell), ()):
+            if name not in self.decided:
+                self._decide(name)
+
+    def _decide(self, name: str) -> None:
+        """Stage the late file ``name`` into the harness folder, or withhold it, and note which."""
+        late = self.assignment.late_files[name]
+        self.decided[name] = not (late.unless_passed and all(self.passed(g) for g in late.unless_passed))
+        if self.decided[name]:
+            if self.early is None:
+                self.early = frozenset(self.sealed)
+            self.staged[name] = late.make(self.cases)
+            (self.box / name).write_bytes(self.staged[name])
+        note = late.note_staged if self.decided[name] else late.note_withheld
+        if note:
+            self.notes.append(note)
+
+    def passed(self, gid: str) -> bool:
+        """Whether graded cell ``gid`` passed on its sealed evidence (judged once, when first asked)."""
+        if gid not in self.sealed:
+            return False
+        if gid not in self.judged:
+            self.judged[gid] = self.assignment.judge(gid, self.cases, self.sealed[gid])
+        return self.judged[gid].passed
+
+    def on_cell_executed(self, cell, cell_index, execute_reply=None, **_) -> None:
+        """Close the window and keep the graded cell's sealed record, or why its record was refused."""
+        self.channel.close()
+        gid = _gid(cell)
+        if gid not in self.graded or gid in self.sealed:
+            return
+        if self.runs[gid] in self.channel.sealed:
+            self.sealed[gid] = self.channel.sealed[self.runs[gid]]
+        elif self.runs[gid] in self.channel.oversized:
+            self.refused[gid] = self.channel.oversized[self.runs[gid]]
+
+    def start(self, client: _Client, work: Path) -> None:
+        """Start executing the notebook in a thread of its own, so that the wall-clock limit holds even if the
+        kernel client never notices that the kernel is gone."""
+        self.thread = threading.Thread(target=self._execute, args=(client, work), daemon=True)
+        self.thread.start()
+
+    def _execute(self, client: _Client, work: Path) -> None:
+        try:
+            client.execute(cwd=str(work), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        except BaseException as exc:  # noqa: BLE001 - handed to the grading thread
+            self.error = exc
+
+    def watch(self, wall_s: float) -> None:
+        """Wait for the notebook at most ``wall_s`` seconds, and stop the kernel when it is over time; a dead kernel
+        process ends the wait at once."""
+        thread = self.thread
+        deadline = time.monotonic() + wall_s
         while thread.is_alive() and time.monotonic() < deadline:
             thread.join(0.5)
-            process = getattr(km.provisioner, "process", None) if km.provisioner else None
+            process = _kernel_process(self.km)
             if thread.is_alive() and process is not None and process.poll() is not None:
-                state["died"] = True  # the kernel process is gone; do not wait for the client to notice
+                self.died = True  # the kernel process is gone; do not wait for the client to notice
                 thread.join(3)
                 break
-        if thread.is_alive() and not state.get("died"):
-            kill()
+        if thread.is_alive() and not self.died:
+            self.kill()
             thread.join(15)
-        error = state.get("error")
-        status, message = "ok", ""
-        if state.get("died") and not isinstance(error, CellTimeoutError):
-            status, message = "crashed", f"the kernel died while running {state.get('cell', 'a cell')}"
-        elif state["timed_out"]:
-            status, message = "timeout", f"the notebook ran longer than {limits.wall_s:.0f} s and was stopped"
-        elif isinstance(error, CellTimeoutError):
-            status, message = "timeout", f"a cell ran longer than {limits.cell_timeout_s:.0f} s and was stopped"
-        elif isinstance(error, DeadKernelError):
-            status, message = "crashed", f"the kernel died while running {state.get('cell', 'a cell')}"
-        elif error is not None:
-            status, message = "crashed", f"the kernel failed ({type(error).__name__}) in {state.get('cell', 'a cell')}"
-        if not thread.is_alive():
-            try:  # nbclient leaves kernels it did not start running
-                run_sync(km.shutdown_kernel)(now=True)
-            except Exception:  # noqa: BLE001 - it may be dead already
-                pass
-        if cgroup is not None:
-            cgroup.remove()
-        channel.__exit__(None, None, None)
+
+    def kill(self) -> None:
+        """Stop the run for taking too long: every process of the sandbox, and the kernel's own."""
+        self.timed_out = True
+        if self.cgroup is not None:
+            self.cgroup.kill_all()
+        _kill_kernel(self.km)
+
+    def stop(self) -> None:
+        """Stop the kernel at the end of the run, however it ended.
+
+        While the notebook's thread still drives the kernel manager (whose event loop is that thread's), the kernel's
+        process is killed; otherwise the kernel is shut down through the manager, as nbclient leaves running the
+        kernels it did not start.
+        """
+        if self.thread is not None and self.thread.is_alive():
+            _kill_kernel(self.km)
+            return
+        try:
+            run_sync(self.km.shutdown_kernel)(now=True)
+        except Exception as exc:  # noqa: BLE001 - it may be dead already
+            log.debug("the kernel did not shut down cleanly: %s", exc)
+
+    def outcome(self, limits: Limits) -> tuple[str, str]:
+        """(status, message) of the run: 'ok', 'timeout' or 'crashed', and what the student is told."""
+        error = self.error
+        if self.died and not isinstance(error, CellTimeoutError):
+            return "crashed", f"the kernel died while running {self.cell}"
+        if self.timed_out:
+            return "timeout", f"the notebook ran longer than {limits.wall_s:.0f} s and was stopped"
+        if isinstance(error, CellTimeoutError):
+            return "timeout", f"a cell ran longer than {limits.cell_timeout_s:.0f} s and was stopped"
+        if isinstance(error, DeadKernelError):
+            return "crashed", f"the kernel died while running {self.cell}"
+        if error is not None:
+            return "crashed", f"the kernel failed ({type(error).__name__}) in {self.cell}"
+        return "ok", ""
+
+    def result(self, client: _Client, limits: Limits) -> RunResult:
+        """The run's result, its executed notebook marked where outputs were cut off."""
         notice = "[output cut off: the notebook printed too much]\n"
         for index in sorted(client.cut_cells):  # said once per cell, after the cell's kept outputs
             client.nb.cells[index].setdefault("outputs", []).append(
                 nbformat.v4.new_output("stream", name="stdout", text=notice))
         # Why records were refused: only in the executed notebook, which is never stored (see batch.KEEP_RUN_OUTPUTS).
-        client.nb.metadata["grasplab_refused_records"] = list(channel.refused)
-        return RunResult(status, message, sealed, client.nb, judged, tuple(notes), staged, refused,
-                         early.get("sealed", frozenset(sealed)))
+        client.nb.metadata["grasplab_refused_records"] = list(self.channel.refused)
+        status, message = self.outcome(limits)
+        log.debug("%s: run %s, %d records sealed, %d refused", self.assignment.id, status, len(self.sealed),
+                  len(self.channel.refused))
+        return RunResult(status, message, self.sealed, client.nb, self.judged, tuple(self.notes), self.staged,
+                         self.refused, self.early if self.early is not None else frozenset(self.sealed))
 
+
+def run_notebook(assignment: Assignment, nb: nbformat.NotebookNode, cases: dict, graded: tuple[str, ...], *,
+                 limits: Limits, sandboxed: bool = True) -> RunResult:
+    """Execute ``nb`` of ``assignment`` in a fresh sandboxed kernel with ``cases`` as its hidden inputs.
+
+    Every resource of the run (its folders, the channel, the cgroup and the kernel) is released on the way out,
+    in the reverse order of its making, whether the run ended or raised.
+    """
+    with contextlib.ExitStack() as resources:
+        run_dir = Path(resources.enter_context(tempfile.TemporaryDirectory(prefix="grasplab-run-")))
+        work, box, channel_dir = _make_folders(run_dir)
+        stage_harness(assignment, box, cases)
+        channel = resources.enter_context(
+            Channel(channel_dir / "records", sandboxed=sandboxed, max_bytes=assignment.record_budget_bytes))
+        cgroup = Cgroup(limits) if sandboxed else None
+        if cgroup is not None:
+            resources.callback(cgroup.remove)
+        argv = kernel_argv(work=work, harness=box, channel=channel.path, limits=limits, sandboxed=sandboxed,
+                           cgroup=cgroup, mounts=run_dir / "mounts")
+        km = _kernel_manager(run_dir, work, argv)
+        run = _Run(assignment, cases, graded, box=box, channel=channel, km=km, cgroup=cgroup)
+        resources.callback(run.stop)
+        client = _Client(nb, km=km, timeout=limits.cell_timeout_s, allow_errors=True, output_budget=limits.output_bytes,
+                         on_cell_start=run.on_cell_start, on_cell_executed=run.on_cell_executed,
+                         resources={"metadata": {"path": str(work)}}, shutdown_kernel="immediate")
+        run.start(client, work)
+        run.watch(limits.wall_s)
+    return run.result(client, limits)  # the kernel, the cgroup, the channel and the folders are released by now

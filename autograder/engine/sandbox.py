@@ -262,6 +262,15 @@ def _shell_quote(arg: str) -> str:
     return arg if arg == "{connection_file}" else "'" + arg.replace("'", "'\\''") + "'"
 
 
+def ipc_connection(folder: Path) -> dict[str, str]:
+    """Kernel manager settings that put a kernel's connection file and its ZeroMQ sockets in ``folder``.
+
+    The sockets are unix sockets (jupyter's ``ipc`` transport), not TCP ports: only a process that can reach
+    ``folder`` can talk to the kernel, and ipykernel has no plain-text TCP to warn about.
+    """
+    return {"transport": "ipc", "ip": str(folder / "kernel-ipc"), "connection_file": str(folder / "kernel.json")}
+
+
 def write_kernelspec(directory: Path, argv: list[str]) -> str:
     """Write a kernelspec with ``argv`` under ``directory``; return its name."""
     name = "grasplab-sandbox"

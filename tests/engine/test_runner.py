@@ -1,11 +1,15 @@
-"""autograder.engine.runner: what is staged into the sandbox, and when, for a graded run."""
+"""autograder.engine.runner: what is staged into the sandbox, and when, for a graded run; what a run releases."""
 
 from __future__ import annotations
 
+import time
+
+import nbformat
 import pytest
 
 from autograder.core import registry
 from autograder.core.mutation import Mutant
+from autograder.engine import runner
 from autograder.engine.sandbox import Limits
 from autograder.engine.worker import grade_notebook
 
@@ -107,3 +111,96 @@ def test_a_staged_file_quoted_in_an_error_never_reaches_the_verdicts():
         assert not verdict["passed"] and verdict["message"] == (
             "execute_pick raised RuntimeError at line 39 of your answer cell pick_solution"), verdict["message"]
     assert any("this page shows only the grader's words" in note for note in result["notes"])
+
+
+# -- every resource of a run is released, however the run ends -------------------------------
+
+
+class _Resources:
+    """The cgroups and channels that runs made, recorded through the runner's own constructors."""
+
+    def __init__(self, monkeypatch) -> None:
+        self.cgroups: list = []
+        self.channels: list = []
+        made = self
+
+        class Cgroup(runner.Cgroup):
+            def __init__(self, limits) -> None:
+                super().__init__(limits)
+                self.removed = False
+                made.cgroups.append(self)
+
+            def remove(self) -> None:
+                super().remove()
+                self.removed = True
+
+        class Channel(runner.Channel):
+            def __init__(self, *args, **kwargs) -> None:
+                super().__init__(*args, **kwargs)
+                self.closed = False
+                made.channels.append(self)
+
+            def __exit__(self, *exc) -> None:
+                super().__exit__(*exc)
+                self.closed = True
+
+        monkeypatch.setattr(runner, "Cgroup", Cgroup)
+        monkeypatch.setattr(runner, "Channel", Channel)
+
+    def assert_released(self) -> None:
+        """The run's cgroup is removed (no process left in it), its channel closed and its folder deleted."""
+        (cgroup,) = self.cgroups
+        (channel,) = self.channels
+        assert cgroup.removed and not [d for d in cgroup.dirs if d.exists()], cgroup.dirs
+        assert channel.closed and not channel.path.parent.parent.exists()
+
+
+def _notebook(source: str) -> nbformat.NotebookNode:
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(source)])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    return nb
+
+
+def test_a_run_that_raises_after_its_cgroup_is_made_still_removes_it(monkeypatch):
+    """When the run raises once its channel and cgroup exist (here: the kernelspec cannot be written), are the cgroup
+    removed, the channel closed and the run's folder deleted before the error reaches the caller?"""
+    made = _Resources(monkeypatch)
+
+    def full_disk(*_args, **_kwargs):
+        raise OSError("no space left on device")
+
+    monkeypatch.setattr(runner, "write_kernelspec", full_disk)
+    with pytest.raises(OSError, match="no space left"):
+        runner.run_notebook(LAB, _notebook("1"), {"format": "test"}, (), limits=Limits())
+    made.assert_released()
+
+
+def test_a_kernel_that_fails_to_start_leaves_nothing_behind(monkeypatch):
+    """When the kernel cannot start, is the run 'crashed' with the kernel's failure named, and are its cgroup, channel
+    and folder released all the same?"""
+    made = _Resources(monkeypatch)
+    monkeypatch.setattr(runner, "kernel_argv", lambda **_: ["/nonexistent/kernel", "-f", "{connection_file}"])
+    result = runner.run_notebook(LAB, _notebook("1"), {"format": "test"}, (), limits=Limits())
+    assert (result.status, result.message) == ("crashed", "the kernel failed (FileNotFoundError) in a cell")
+    made.assert_released()
+
+
+def test_a_grader_that_fails_while_the_kernel_runs_stops_the_kernel(monkeypatch):
+    """When the grading thread raises while the student's kernel runs, is the kernel's process stopped and the cgroup
+    (with every process in it) removed, rather than left running?"""
+    made = _Resources(monkeypatch)
+    started = []
+
+    def fail_once_started(run, wall_s: float) -> None:
+        deadline = time.monotonic() + 120
+        while run.cell == "a cell" and time.monotonic() < deadline:  # until the kernel runs the notebook's cell
+            time.sleep(0.1)
+        started.append(runner._kernel_process(run.km))
+        raise RuntimeError("the grader failed")
+
+    monkeypatch.setattr(runner._Run, "watch", fail_once_started)
+    with pytest.raises(RuntimeError, match="the grader failed"):
+        runner.run_notebook(LAB, _notebook("import time\ntime.sleep(300)"), {"format": "test"}, (), limits=Limits())
+    (process,) = started
+    assert process is not None and process.wait(timeout=10) is not None
+    made.assert_released()
