@@ -14,6 +14,10 @@
     python -m autograder suggest-quality ASSIGNMENT [--course DIR]
                                               suggest Code Quality in the gradebook after nbgrader autograde
 
+Every command takes --log-level DEBUG|INFO|WARNING|ERROR|CRITICAL (default INFO): the grader's
+diagnostics from that level up go to stderr (see autograder/engine/logs.py); what a command answers
+is printed at every level.
+
 ASSIGNMENT is one of the assignments declared under autograder/assignments/. ``grade`` keeps the
 nbgrader course (gradebook, autograded notebooks) in OUT/course unless --course names another.
 """
@@ -21,6 +25,7 @@ nbgrader course (gradebook, autograded notebooks) in OUT/course unless --course 
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import shutil
 import sys
@@ -28,8 +33,10 @@ from pathlib import Path
 
 from autograder.core import registry
 from autograder.core.assignment import REPO, Assignment
-from autograder.engine import lms
+from autograder.engine import lms, logs
 from autograder.engine.sandbox import Limits
+
+log = logging.getLogger("autograder.__main__")  # by its module's name: run with -m, __name__ is "__main__"
 
 
 def demo_assignment() -> Assignment:
@@ -54,11 +61,11 @@ def demo(out: Path, *, through_nbgrader: bool = False) -> int:
         shutil.rmtree(out)
     notebooks = sorted(assignment.demo_dir.glob("*.ipynb"))
     if not notebooks:
-        print(f"no demo submissions in {assignment.demo_dir}; run 'python -m autograder build-demo'", file=sys.stderr)
+        log.error("no demo submissions in %s; run 'python -m autograder build-demo'", assignment.demo_dir)
         return 2
     handed_in = out / "handed-in"
     handed_in.mkdir(parents=True)
-    print("the demo students run their notebooks and hand them in ...", file=sys.stderr, flush=True)
+    log.info("the demo students run their notebooks and hand them in ...")
     for path in notebooks:
         nbformat.write(run_like_a_student(assignment, nbformat.read(path, as_version=4)), handed_in / path.name)
     if not through_nbgrader:
@@ -71,7 +78,7 @@ def demo(out: Path, *, through_nbgrader: bool = False) -> int:
     root = course.prepare(out / "course", assignment)
     for nb in sorted(handed_in.glob("*.ipynb")):
         course.submit(root, nb.stem, nb, assignment)
-    print(f"autograding {len(notebooks)} demo submissions with nbgrader autograde ...", flush=True)
+    log.info("autograding %d demo submissions with nbgrader autograde ...", len(notebooks))
     course.autograde(root, assignment, feedback=False)
     suggest_quality(assignment, root)  # before the feedback, so that it shows the Code Quality comment
     course.nbgrader(root, "generate_feedback", assignment.id, "--force")
@@ -91,7 +98,7 @@ def suggest_quality(assignment: Assignment, root: Path) -> int:
     from autograder.engine import gradebook  # nbgrader: imported only where it is used
 
     if assignment.quality_cell is None:
-        print(f"error: {assignment.id} has no hand-graded Code Quality cell to suggest a score for", file=sys.stderr)
+        log.error("%s has no hand-graded Code Quality cell to suggest a score for", assignment.id)
         return 2
     out_of = sum(c.points for c in assignment.manual_criteria)
     for student, grade in gradebook.suggest_quality(root, assignment).items():
@@ -136,7 +143,7 @@ def report_command(out: Path, *, bins: int) -> int:
     try:
         text, png = report.class_report(out, bins=bins)
     except (report.GradesUnreadable, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        log.error("%s", exc)
         return 2
     print(text)
     print(f"\nhistogram: {png}")
@@ -169,18 +176,25 @@ def _tools_on_path() -> None:
         os.environ["PATH"] = os.pathsep.join([scripts, os.environ.get("PATH", "")])
 
 
-def main(argv: list[str] | None = None) -> int:
-    _tools_on_path()
+def _parser() -> argparse.ArgumentParser:
+    """The command line: one subcommand per instructor command, each with ``--log-level``."""
     parser = argparse.ArgumentParser(prog="python -m autograder", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
     known = registry.ids()
-    p_demo = sub.add_parser("demo", help="grade the bundled demo class and print the per-criterion table")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--log-level", type=str.upper, choices=logs.LEVELS, default="INFO",
+                        help="show the grader's diagnostics from this level up on stderr (default: %(default)s)")
+
+    def command(name: str, **kwargs) -> argparse.ArgumentParser:
+        return sub.add_parser(name, parents=[common], **kwargs)
+
+    p_demo = command("demo", help="grade the bundled demo class and print the per-criterion table")
     p_demo.add_argument("--out", type=Path, default=Path("out/demo"), help="where the course, grades and feedback go")
     p_demo.add_argument("--nbgrader", action="store_true",
                         help="grade with nbgrader autograde (the same sandboxed pipeline) instead of the batch grader")
-    sub.add_parser("build-demo", help="rewrite the demo submissions from the reference")
-    p_grade = sub.add_parser("grade", help="sandboxed, parallel, resumable grading of a class")
+    command("build-demo", help="rewrite the demo submissions from the reference")
+    p_grade = command("grade", help="sandboxed, parallel, resumable grading of a class")
     p_grade.add_argument("assignment", choices=known)
     p_grade.add_argument("--submissions", type=Path, required=True,
                          help="one entry per student: <id>/notebook, <id>.ipynb or <id>.zip")
@@ -199,21 +213,27 @@ def main(argv: list[str] | None = None) -> int:
                          help="grade on this Dask cluster instead of local processes (see the README)")
     p_grade.add_argument("--cluster", choices=("slurm",), default=None,
                          help="start Dask workers through dask-jobqueue (--workers of them)")
-    p_quality = sub.add_parser("suggest-quality", help="suggest Code Quality scores in the gradebook (after autograde)")
+    p_quality = command("suggest-quality", help="suggest Code Quality scores in the gradebook (after autograde)")
     p_quality.add_argument("assignment", choices=known)
     p_quality.add_argument("--course", type=Path, default=_default_course() or REPO,
                            help="the nbgrader course whose gradebook is updated (default: $GRASPLAB_COURSE_ROOT, "
                                 "else this folder, where nbgrader autograde keeps it)")
-    p_export = sub.add_parser("export", help="grades.csv as the import file of Canvas's or Moodle's gradebook")
+    p_export = command("export", help="grades.csv as the import file of Canvas's or Moodle's gradebook")
     p_export.add_argument("out", type=Path, help="the --out folder of a grade run")
     p_export.add_argument("--format", choices=lms.FORMATS, required=True)
     p_export.add_argument("--roster", type=Path, default=None,
                           help="CSV with a student_id column and the LMS's fields (see autograder/engine/lms.py)")
     p_export.add_argument("--to", type=Path, default=None, help="where to write it (default OUT/grades-FORMAT.csv)")
-    p_report = sub.add_parser("report", help="per-criterion histogram of a graded class, as text and PNG")
+    p_report = command("report", help="per-criterion histogram of a graded class, as text and PNG")
     p_report.add_argument("out", type=Path, help="the --out folder of 'grade' or 'demo' (it holds grades.csv)")
     p_report.add_argument("--bins", type=int, default=5, help="equal-width bins per criterion (default: %(default)s)")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    _tools_on_path()
+    args = _parser().parse_args(argv)
+    logs.configure(args.log_level)
     if args.command == "suggest-quality":
         return suggest_quality(registry.get(args.assignment), args.course.resolve())
     if args.command == "export":

@@ -14,6 +14,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import logging
 import os
 import shutil
 import sys
@@ -28,6 +29,8 @@ from autograder.core.versions import describe, grading_versions
 from autograder.engine import assemble, executor, feedback, outputs, quality
 from autograder.engine.intake import Entry, discover
 from autograder.engine.sandbox import Limits, SandboxUnavailable, require_bwrap
+
+log = logging.getLogger(__name__)
 
 
 def csv_columns(assignment: Assignment) -> tuple[str, ...]:
@@ -239,21 +242,21 @@ def grade(assignment: Assignment, submissions: Path, out: Path, *, course_root: 
     limits = limits or Limits()
     on_cluster = scheduler is not None or cluster is not None
     if unsafe:
-        print("WARNING: --unsafe: student code runs WITHOUT a sandbox, with your permissions, network and files. "
-              "Use this only for code you trust.", file=sys.stderr)
+        log.warning("--unsafe: student code runs WITHOUT a sandbox, with your permissions, network and files. "
+                    "Use this only for code you trust.")
     elif not on_cluster:  # a cluster's workers are checked when they join
         try:
             require_bwrap()
         except SandboxUnavailable as exc:
-            print(f"error: {exc}", file=sys.stderr)
+            log.error("%s", exc)
             return 2
     entries: list[Entry] = discover(submissions, assignment.notebook, assignment.id)
     results_dir = out / "results"
     done = {p.stem for p in results_dir.glob("*.json")} if results_dir.is_dir() else set()
     todo = [e for e in entries if force or e.student_id not in done]
     where = f"on the Dask cluster at {scheduler or cluster}" if on_cluster else f"with {workers} workers"
-    print(f"grading {len(todo)} of {len(entries)} submissions {where} "
-          f"({len(entries) - len(todo)} already graded)", file=sys.stderr, flush=True)
+    log.info("grading %d of %d submissions %s (%d already graded)", len(todo), len(entries), where,
+             len(entries) - len(todo))
     progress = Progress(len(todo))
     bundle = executor.bundle(assignment.id)
     pool_of = (executor.dask(scheduler, cluster=cluster, workers=workers, require_sandbox=not unsafe) if on_cluster
@@ -273,7 +276,7 @@ def grade(assignment: Assignment, submissions: Path, out: Path, *, course_root: 
                               f"{result['status']}")
     except (executor.BundleMismatch, executor.ClusterUnavailable, SandboxUnavailable) as exc:
         progress.close()
-        print(f"error: {exc}", file=sys.stderr)
+        log.error("%s", exc)
         return 2
     progress.close()
     results = []
@@ -287,6 +290,6 @@ def grade(assignment: Assignment, submissions: Path, out: Path, *, course_root: 
           f"\nversions: {versions_path(out / 'grades.csv')} ({describe(grading_versions())})")
     missing = sorted({e.student_id for e in entries} - {r["student_id"] for r in results})
     if missing:
-        print(f"error: no result for {missing}", file=sys.stderr)
+        log.error("no result for %s", missing)
         return 1
     return 0

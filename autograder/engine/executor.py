@@ -30,6 +30,7 @@ import grasplab
 from autograder.core import registry
 from autograder.core.assignment import Assignment
 from autograder.core.versions import describe, grading_versions
+from autograder.engine import logs
 
 SANDBOX_RESOURCE = "sandbox"
 
@@ -146,8 +147,10 @@ def sandbox_report(client) -> dict[str, str]:
 
 @contextlib.contextmanager
 def local(workers: int) -> Iterator[Executor]:
-    """A pool of ``workers`` local processes (spawned: no state of the coordinator is shared)."""
-    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=get_context("spawn")) as pool:
+    """A pool of ``workers`` local processes (spawned: no state of the coordinator is shared; each logs at the
+    coordinator's level, :func:`autograder.engine.logs.inherit`)."""
+    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=get_context("spawn"), initializer=logs.inherit,
+                             initargs=(logs.current_level(),)) as pool:
         yield pool
 
 

@@ -16,6 +16,10 @@ read from the submitted notebook (``submitted/<student>/<assignment>/<notebook>.
 configured :class:`~nbgrader.coursedir.CourseDirectory`) and made inert, as
 :func:`autograder.engine.outputs.stored_notebook` says. If that notebook cannot be read, the
 answer cells are stored without outputs (and the log says why).
+
+While a notebook is graded, the grader's own diagnostics (the ``autograder`` loggers) go to
+nbgrader's application log (:func:`autograder.engine.logs.to_logger`), so that ``nbgrader
+autograde --log-level`` shows or hides them as it does nbgrader's own.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from traitlets import Bool, Float
 
 from autograder.core import registry
 from autograder.core.assignment import Assignment
-from autograder.engine import outputs
+from autograder.engine import logs, outputs
 from autograder.engine.outputs import verdict_outputs
 from autograder.engine.sandbox import Limits, SandboxUnavailable, require_bwrap
 from autograder.engine.worker import grade_notebook
@@ -70,7 +74,8 @@ class SandboxedGrade(NbGraderPreprocessor):
         else:
             self.log.warning("SandboxedGrade.sandboxed is off: student code runs with your permissions")
         limits = Limits(wall_s=self.timeout, cell_timeout_s=self.cell_timeout)
-        result, _ = grade_notebook(assignment, meta["student"], nb, limits=limits, sandboxed=self.sandboxed)
+        with logs.to_logger(self.log):  # the grader's diagnostics, shown as nbgrader's --log-level says
+            result, _ = grade_notebook(assignment, meta["student"], nb, limits=limits, sandboxed=self.sandboxed)
         for note in result["notes"]:
             self.log.info("%s: %s", meta["student"], note)
         if result["status"] != "ok":

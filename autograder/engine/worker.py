@@ -7,6 +7,7 @@ It imports only what grading needs: never nbgrader, whose gradebook only the fro
 
 from __future__ import annotations
 
+import logging
 import traceback
 
 import nbformat
@@ -17,6 +18,8 @@ from autograder.core.verdict import Verdict
 from autograder.core.versions import grading_versions
 from autograder.engine import assemble, confine, runner
 from autograder.engine.sandbox import Limits
+
+log = logging.getLogger(__name__)
 
 
 def summarize(assignment: Assignment, student: str, status: str, message: str, verdicts: dict[str, Verdict],
@@ -91,6 +94,7 @@ def grade_one(assignment_id: str, student: str, notebook_json: str | None, inval
                                      limits=limits, sandboxed=sandboxed)
         return {"result": result, "notebook": nbformat.writes(ran) if ran else None}
     except Exception as exc:  # noqa: BLE001 - one student's failure must not stop the class
+        log.debug("%s: the grader failed on this submission", student, exc_info=True)
         detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
         return {"result": summarize(assignment, student, "error", f"the grader failed on this submission: {detail}",
                                     {}), "notebook": None}

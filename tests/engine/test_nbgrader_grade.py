@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import io
+import logging
 import os
 import subprocess
 import sys
@@ -91,3 +93,29 @@ def test_formgraders_autograde_button_grades_in_the_sandbox(tmp_path, monkeypatc
     nb = nbformat.read(root / "autograded" / mutant.name / LAB.id / LAB.notebook, as_version=4)
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
     assert outputs and all(o.output_type == "error" for o in outputs)
+
+
+def test_nbgraders_log_level_shows_or_hides_the_graders_diagnostics(monkeypatch):
+    """While SandboxedGrade grades, does a diagnostic the grader logs at DEBUG reach nbgrader's log when its handler
+    shows DEBUG (nbgrader autograde --log-level=DEBUG), and stay out of it at nbgrader's default, INFO?"""
+    from autograder.engine import nbgrader_grade
+    from autograder.engine.worker import summarize
+
+    def graded(assignment, student, nb, **_):
+        logging.getLogger("autograder.engine.runner").debug("a detail of %s's run", student)
+        return summarize(assignment, student, "ok", "", {}), None
+
+    monkeypatch.setattr(nbgrader_grade, "grade_notebook", graded)
+    shown = {}
+    for level in (logging.INFO, logging.DEBUG):
+        app = logging.getLogger(f"tests.AutogradeApp{level}")  # as traitlets makes an application's logger
+        app.propagate, app.level = False, logging.DEBUG
+        stream = io.StringIO()
+        handler = logging.StreamHandler(stream)
+        handler.setLevel(level)  # what --log-level sets
+        app.handlers[:] = [handler]
+        meta = {"assignment": LAB.id, "student": "ann", "notebook": LAB.notebook_id}
+        SandboxedGrade(sandboxed=False, log=app).preprocess(nbformat.read(LAB.source, as_version=4), {"nbgrader": meta})
+        shown[level] = stream.getvalue()
+    assert "a detail of ann's run" in shown[logging.DEBUG]
+    assert "a detail" not in shown[logging.INFO] and "sandboxed is off" in shown[logging.INFO]
