@@ -29,12 +29,13 @@ import logging
 import os
 import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 from autograder.core import registry
 from autograder.core.assignment import REPO, Assignment
 from autograder.engine import lms, logs
-from autograder.engine.sandbox import Limits
+from autograder.engine.sandbox import Limits, ipc_connection
 
 log = logging.getLogger("autograder.__main__")  # by its module's name: run with -m, __name__ is "__main__"
 
@@ -110,15 +111,20 @@ def suggest_quality(assignment: Assignment, root: Path) -> int:
 def run_like_a_student(assignment: Assignment, nb, *, scale: str = "0.5"):
     """``nb`` executed top to bottom in a plain kernel, errors kept, as a student hands it in.
 
-    Frames are drawn at ``scale`` of their size to keep the bundled notebooks small.
+    Frames are drawn at ``scale`` of their size to keep the bundled notebooks small. The kernel talks to this
+    process over unix sockets in a folder of its own (:func:`~autograder.engine.sandbox.ipc_connection`).
     """
     from nbclient import NotebookClient
+    from traitlets.config import Config
 
     env = dict(os.environ, MUJOCO_GL="osmesa", GRASPLAB_RENDER_SCALE=scale)
     env.pop("PYTHONPATH", None)  # a student's kernel has grasplab, never the autograder
-    client = NotebookClient(nb, timeout=600, kernel_name="python3", allow_errors=True,
-                            resources={"metadata": {"path": str(assignment.release.parent)}})
-    client.execute(env=env)
+    with tempfile.TemporaryDirectory(prefix="grasplab-student-") as sockets:
+        # Over unix sockets, as the grader's own kernels run: no TCP port, nothing in plain text to warn about.
+        config = Config({"KernelManager": ipc_connection(Path(sockets))})
+        client = NotebookClient(nb, timeout=600, kernel_name="python3", allow_errors=True, config=config,
+                                resources={"metadata": {"path": str(assignment.release.parent)}})
+        client.execute(env=env)
     return nb
 
 

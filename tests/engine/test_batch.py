@@ -13,6 +13,7 @@ import nbformat
 import pytest
 from nbgrader.api import Gradebook
 
+from autograder.__main__ import run_like_a_student
 from autograder.core import registry
 from autograder.core.verdict import Verdict
 from autograder.engine import batch, quality, report
@@ -272,3 +273,14 @@ def test_demo_command_prints_the_table_and_where_the_feedback_went(tmp_path):
     assert sorted(p.stem for p in feedback.glob("*.html")) == sorted(s.name for s in LAB.demo_class)
     frames = {p.stem: p.read_text().count("data:image/png;base64,iVBORw0KGgo") for p in feedback.glob("*.html")}
     assert min(frames.values()) >= 1 and frames["alice_perfect"] >= 4, frames  # their own, from their own run
+
+
+@pytest.mark.slow
+def test_a_demo_students_kernel_prints_no_warning_of_plain_text_tcp(capfd):
+    """Does a demo student's run (`python -m autograder demo` runs one per student) reach its kernel over unix
+    sockets, so that ipykernel warns of no TCP 'without encryption', and still hand back what the cell printed?"""
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("print(6 * 7)")])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    ran = run_like_a_student(LAB, nb)
+    assert [o.get("text") for o in ran.cells[0].outputs] == ["42\n"]
+    assert "without encryption" not in capfd.readouterr().err
