@@ -31,6 +31,7 @@ from nbclient.exceptions import CellTimeoutError, DeadKernelError
 from nbclient.util import ensure_async, run_sync
 
 import autograder
+from autograder.core import cells
 from autograder.core.assignment import Assignment
 from autograder.core.verdict import Verdict
 from autograder.engine.channel import Channel
@@ -125,10 +126,6 @@ class _Client(NotebookClient):
         return super().output(outs, msg, display_id, cell_index)
 
 
-def _gid(cell) -> str | None:
-    return cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
-
-
 def _kernel_process(km: AsyncKernelManager) -> subprocess.Popen | None:
     """The process ``km`` started the kernel as (bubblewrap's, or the kernel's own), or None before it starts."""
     return getattr(km.provisioner, "process", None) if km.provisioner else None
@@ -199,14 +196,14 @@ class _Run:
         """Attach the channel, open a graded cell's window, and stage the late files this cell needs."""
         # Once a late file is staged, a student's own cell is not numbered: which one the kernel died in would
         # be a number the student's code chooses (see docs/threat-model.md).
-        self.cell = (f"cell {_gid(cell)}" if _gid(cell) else "one of your own cells" if self.staged
-                     else f"cell number {cell_index}")
+        self.cell = (f"cell {cells.grade_id(cell)}" if cells.grade_id(cell)
+                     else "one of your own cells" if self.staged else f"cell number {cell_index}")
         process = _kernel_process(self.km)
         if process is not None:
             self.channel.attach(process.pid)
-        if _gid(cell) in self.graded:
-            self.channel.open({self.runs[_gid(cell)]})
-        for name in self.stages.get(_gid(cell), ()):
+        if cells.grade_id(cell) in self.graded:
+            self.channel.open({self.runs[cells.grade_id(cell)]})
+        for name in self.stages.get(cells.grade_id(cell), ()):
             if name not in self.decided:
                 self._decide(name)
 
@@ -234,7 +231,7 @@ class _Run:
     def on_cell_executed(self, cell, cell_index, execute_reply=None, **_) -> None:
         """Close the window and keep the graded cell's sealed record, or why its record was refused."""
         self.channel.close()
-        gid = _gid(cell)
+        gid = cells.grade_id(cell)
         if gid not in self.graded or gid in self.sealed:
             return
         if self.runs[gid] in self.channel.sealed:
