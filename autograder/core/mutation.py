@@ -45,11 +45,24 @@ def apply_edits(source: str, old: str, new: str, where: str) -> str:
     return source.replace(old, new)
 
 
+def _check_targets(mutant: Mutant, release: nbformat.NotebookNode) -> None:
+    """Raise ValueError if ``mutant`` edits or blanks a grade id that is no solution cell of ``release``: such an edit
+    would be skipped, and the mutant would be graded as more of the reference than it declares."""
+    solutions = {gid for gid, cell in _cells_by_id(release).items() if cell.metadata["nbgrader"].get("solution")}
+    named = {target for target, _, _ in mutant.edits} | set(mutant.blank)
+    unknown = sorted(named - solutions)
+    if unknown:
+        raise ValueError(f"mutant {mutant.name!r} names {unknown}, which are not solution cells of the release; "
+                         f"use one of {sorted(solutions)}")
+
+
 def make_submission(mutant: Mutant | None, *, source: Path, release: Path) -> nbformat.NotebookNode:
     """The ``release`` notebook with its solution cells filled in from ``source`` as ``mutant`` says."""
     release = nbformat.read(release, as_version=4)
     reference = _cells_by_id(nbformat.read(source, as_version=4))
     submission = copy.deepcopy(release)
+    if mutant is not None:
+        _check_targets(mutant, submission)
     for grade_id, cell in _cells_by_id(submission).items():
         if not cell.metadata["nbgrader"].get("solution"):
             continue

@@ -93,3 +93,16 @@ def test_an_edit_names_the_mutant_and_cell_it_failed_in(notebooks):
     mutant = Mutant("wrong", "", {"pose": 2}, edits=(("height_solution", "0.5", "0.6"),))
     with pytest.raises(ValueError, match="^edit for wrong/height_solution matches 0 times"):
         make_submission(mutant, source=source, release=release)
+
+
+@pytest.mark.parametrize(("edits", "blank"), [((("width_solutoin", "2 *", "3 *"),), ()),
+                                              ((), ("pose_width",))])
+def test_a_mutant_naming_no_solution_cell_is_refused(notebooks, edits, blank):
+    """Is a mutant whose edit or blank names a grade id that is no solution cell (a typo, a test cell) refused with
+    the names it may use, rather than graded as the reference in that cell?"""
+    source, release = notebooks
+    mutant = Mutant("typo", "", {"pose": 2}, edits=edits, blank=blank)
+    with pytest.raises(ValueError, match=r"^mutant 'typo' names \['(width_solutoin|pose_width)'\], which are not "
+                                         r"solution cells of the release; use one of \['height_solution', "
+                                         r"'width_solution'\]$"):
+        make_submission(mutant, source=source, release=release)
