@@ -26,13 +26,15 @@ def grade_id(cell: Mapping) -> str | None:
 
 
 def is_solution(cell: Mapping) -> bool:
-    """Whether nbgrader marks the cell as a solution (answer) cell."""
-    return bool(nbgrader_meta(cell).get("solution"))
+    """Whether nbgrader marks the cell as a solution (answer) cell: its ``solution`` is ``true`` (nbgrader writes a
+    JSON boolean; a string such as ``"false"`` reads as absent)."""
+    return nbgrader_meta(cell).get("solution") is True
 
 
 def is_graded(cell: Mapping) -> bool:
-    """Whether nbgrader marks the cell as graded (a test cell, or a task cell), i.e. it carries points."""
-    return bool(nbgrader_meta(cell).get("grade"))
+    """Whether nbgrader marks the cell as graded (a test cell, or a task cell), i.e. it carries points: its ``grade``
+    is ``true`` (a string such as ``"false"`` reads as absent)."""
+    return nbgrader_meta(cell).get("grade") is True
 
 
 def points(cell: Mapping) -> float:

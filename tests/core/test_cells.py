@@ -35,6 +35,14 @@ def test_solution_graded_and_points_are_read_from_the_metadata():
     assert [cells.points({"metadata": {"nbgrader": {"points": p}}}) for p in ("2", True, 1.5)] == [0.0, 0.0, 1.5]
 
 
+@pytest.mark.parametrize("value", ["false", "true", 1, [True]])
+def test_a_flag_that_is_no_boolean_reads_as_absent(value):
+    """Is a ``solution`` or ``grade`` flag that is no JSON boolean (the string "false", a number, a list) read as
+    absent, as the module promises of mistyped metadata?"""
+    cell = {"metadata": {"nbgrader": {"solution": value, "grade": value, "grade_id": "a"}}}
+    assert (cells.is_solution(cell), cells.is_graded(cell)) == (False, False)
+
+
 def test_answer_ids_are_the_solution_cells_with_a_grade_id_in_order():
     """Are a notebook's answer ids the grade ids of its solution cells, in order, leaving out cells with no grade id
     and entries that are no cell?"""
