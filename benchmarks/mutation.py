@@ -11,7 +11,8 @@ Modules (the JSON keys under ``modules``; ``--module`` picks some):
   the suggested Code Quality;
 - ``export``: ``grasplab.export`` (which solution cell goes to which module for the next lab);
   ``lms``: the grade file an instructor uploads;
-- ``replay``, ``picks``: the trusted replay of a pick's commands and its lift/hold checks.
+- ``replay``, ``picks``: the trusted replay of a pick's commands and its lift/hold checks;
+- ``cells``: reading nbgrader's cell metadata (grade ids, solution and grade flags, points).
 
 Lanes:
 - ``fast``: the fast tests (``-m "not slow"``) of the files in ``FAST_FILES``, a subset of
@@ -74,7 +75,7 @@ FAST_FILES = [test_file(f"{name}.py") for name in (
     "test_synthesis", "test_reactive", "test_perception", "test_intake", "test_assemble", "test_quality",
     "test_export", "test_replay", "test_picks", "test_recording", "test_registry", "test_mutants",
     "test_attack_probes", "test_outputs", "test_sweep", "test_secret", "test_lms", "test_confine", "test_budget",
-    "test_worker")]
+    "test_worker", "test_cells")]
 FAST_SELECTION = [*FAST_FILES, "-m", "not slow and not browser", "-p", "no:cacheprovider"]
 WHOLE_MARKS = "not browser"
 # What the staged copy of the tests needs beside the two packages.
@@ -122,6 +123,9 @@ MODULES: dict[str, Module] = {
     "confine": Module(("autograder/engine/confine.py",),
                       ("test_confine.py", "test_worker.py", "test_confine_e2e.py", "test_ext_notebook.py",
                        "test_mutants.py")),
+    "cells": Module(("autograder/core/cells.py",),
+                    ("test_cells.py", "test_assemble.py", "test_outputs.py", "test_quality.py", "test_registry.py",
+                     *END_TO_END)),
     "budget": Module(("autograder/core/budget.py",),
                      ("test_budget.py", "test_worker.py", "test_honest_variations.py")),
 }
