@@ -20,12 +20,14 @@ from pathlib import Path
 import pytest
 from wheelhouse import offline
 
+from autograder.core import registry
 from helpers import REPO
 
 # The module's fixture runs setup.sh (up to 1500 s) and a test grades the class twice (up to 900 s each): the limit
 # of each test is above what it may spend, so that a slow step fails with its own message, not pytest-timeout's.
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(3600)]
 
+LAB = registry.get("lab07_01")
 STOCK_PYTHON = Path("/usr/bin/python3")
 USER = "grasplab-student"
 
@@ -164,8 +166,9 @@ def test_an_ordinary_user_grades_the_demo_as_root_does(course, open_tmp):
 
 
 def test_an_ordinary_user_runs_the_demo(course, open_tmp):
-    """Does ``python -m autograder demo`` (what ``make demo`` runs) grade the demo class as an ordinary user, with the
-    table and where the feedback went?"""
+    """Does ``python -m autograder demo`` (the README's main job, what ``make demo`` runs), run by an ordinary user
+    from the stock Python's .venv, print the class table with each demo student's expected total and the feedback
+    folder, and write each student's page with the frames of their own run?"""
     copy, setup = course
     assert setup.returncode == 0, setup.stderr[-3000:]
     name, home = _user_with_home(open_tmp)
@@ -173,7 +176,14 @@ def test_an_ordinary_user_runs_the_demo(course, open_tmp):
     proc = _as_user(name, [str(copy / ".venv/bin/python"), "-m", "autograder", "demo", "--out",
                            str(open_tmp / "demo")], cwd=copy, env=env, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "alice_perfect" in proc.stdout and f"feedback: {open_tmp / 'demo'}" in proc.stdout
+    lines = {line.split()[0]: line.split() for line in proc.stdout.splitlines() if line.strip()}
+    for student in LAB.demo_class:
+        assert float(lines[student.name][5]) == sum(LAB.expected_scores(student).values()), lines[student.name]
+    feedback = open_tmp / "demo" / "feedback"
+    assert f"feedback: {feedback}/" in proc.stdout
+    assert sorted(p.stem for p in feedback.glob("*.html")) == sorted(s.name for s in LAB.demo_class)
+    frames = {p.stem: p.read_text().count("data:image/png;base64,iVBORw0KGgo") for p in feedback.glob("*.html")}
+    assert min(frames.values()) >= 1 and frames["alice_perfect"] >= 4, frames  # their own, from their own run
     assert (open_tmp / "demo" / "grades.csv").read_text().count("\n") == 6
 
 

@@ -260,22 +260,6 @@ def test_kill_9_mid_batch_then_resume(tmp_path):
 
 
 @pytest.mark.slow
-def test_demo_command_prints_the_table_and_where_the_feedback_went(tmp_path):
-    """Does 'python -m autograder demo' (the README's main job) print the class table and the feedback folder?"""
-    proc = subprocess.run([sys.executable, "-m", "autograder", "demo", "--out", str(tmp_path / "demo")],
-                          cwd=REPO, capture_output=True, text=True, timeout=900)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    lines = {line.split()[0]: line.split() for line in proc.stdout.splitlines() if line.strip()}
-    for student in LAB.demo_class:
-        assert float(lines[student.name][5]) == sum(LAB.expected_scores(student).values()), lines[student.name]
-    feedback = tmp_path / "demo" / "feedback"
-    assert f"feedback: {feedback}/" in proc.stdout
-    assert sorted(p.stem for p in feedback.glob("*.html")) == sorted(s.name for s in LAB.demo_class)
-    frames = {p.stem: p.read_text().count("data:image/png;base64,iVBORw0KGgo") for p in feedback.glob("*.html")}
-    assert min(frames.values()) >= 1 and frames["alice_perfect"] >= 4, frames  # their own, from their own run
-
-
-@pytest.mark.slow
 def test_a_demo_students_kernel_prints_no_warning_of_plain_text_tcp(capfd):
     """Does a demo student's run (`python -m autograder demo` runs one per student) reach its kernel over unix
     sockets, so that ipykernel warns of no TCP 'without encryption', and still hand back what the cell printed?"""
