@@ -13,7 +13,11 @@ Sections (the JSON keys):
   the batch grader against it is ``speedup_vs_sandboxed_nbgrader``;
   ``dask_overhead`` is ours through a localhost Dask cluster (as many one-thread workers as the
   local pool has processes) over ours on the local pool, per submission (goal: at most 1.15);
-- ``grading_extensions``: the same three on 10 submissions of the extensions (their mutants);
+  ``physics_ratio`` is ours per submission over the physics a submission costs on its own: the
+  steps its graded cells' records logged plus the steps the judge replayed (grader phases
+  included), found on one untimed grading of the class and timed in each repetition as a plain
+  loop of ``mujoco.mj_step`` calls on the lab's scene with each case's object (goal: at most 3);
+- ``grading_extensions``: the same keys but Dask's, on 10 submissions of the extensions (their mutants);
 - ``sweep``: reference top-grasp picks over randomized scenes, on every core;
 - ``notebook``: executing the instructor notebook top to bottom, and its first cell's imports.
 
@@ -25,6 +29,7 @@ about a minute; its numbers only show that the benchmark works.
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import os
 import shutil
@@ -35,6 +40,7 @@ import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import NamedTuple
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
@@ -250,6 +256,92 @@ def _ours(submissions: Path, work: Path, assignment_id: str, *extra: str) -> tup
     return elapsed, {r["student_id"]: {c: float(r[c]) for c in lab.points_by_criterion()} for r in rows}
 
 
+class Replayed(NamedTuple):
+    """One replay the judge ran: its model, the data it started from, and the commands of every step it took (one
+    (nu,) row a step, the grader's holds and settles included)."""
+
+    model: mujoco.MjModel
+    start: mujoco.MjData
+    rows: list
+
+
+class Physics(NamedTuple):
+    """The simulation one class costs: every replay the judge ran, the steps the graded cells' records logged in
+    the student's kernel, and the number of submissions (for the means per submission)."""
+
+    replays: list[Replayed]
+    logged: int
+    submissions: int
+
+    @property
+    def replayed_steps(self) -> float:
+        """Steps the judge replayed, per submission."""
+        return sum(len(r.rows) for r in self.replays) / self.submissions
+
+    @property
+    def logged_steps(self) -> float:
+        """Steps the graded cells' records logged, per submission."""
+        return self.logged / self.submissions
+
+
+def physics_of(submissions: Path, assignment_id: str) -> Physics:
+    """What each submission in ``submissions`` costs in simulation, found on one untimed sandboxed grading of each
+    in this process: the steps its records logged (:func:`autograder.core.budget.logged`) and every replay the
+    judge ran to score them (each step of one goes through ``autograder.core.replay._Stepper.step``)."""
+    import nbformat
+
+    from autograder.core import budget
+    from autograder.core import replay as replay_mod
+    from autograder.engine import runner, worker
+    from autograder.engine.sandbox import Limits
+
+    lab = _assignment(assignment_id)
+    logged, replays = [0], []
+    real_run, real_init, real_step = runner.run_notebook, replay_mod._Stepper.__init__, replay_mod._Stepper.step
+
+    def run_counted(*args, **kwargs):
+        result = real_run(*args, **kwargs)
+        logged[0] += sum(budget.logged(e).steps for e in result.evidence.values())
+        return result
+
+    def init_noted(self, model, data) -> None:
+        real_init(self, model, data)
+        self.noted = Replayed(model, copy.copy(data), [])
+        replays.append(self.noted)
+
+    def step_noted(self) -> None:
+        self.noted.rows.append(self.data.ctrl.copy())
+        real_step(self)
+
+    notebooks = sorted(submissions.glob("*.ipynb"))
+    runner.run_notebook = run_counted
+    replay_mod._Stepper.__init__, replay_mod._Stepper.step = init_noted, step_noted
+    try:
+        for path in notebooks:
+            worker.grade_notebook(lab, path.stem, nbformat.read(path, as_version=4), limits=Limits())
+    finally:
+        runner.run_notebook = real_run
+        replay_mod._Stepper.__init__, replay_mod._Stepper.step = real_init, real_step
+    return Physics(replays, logged[0], len(notebooks))
+
+
+def raw_physics_s(physics: Physics) -> float:
+    """Wall seconds per submission of its simulation as a plain loop of ``mujoco.mj_step`` calls (one per Python
+    iteration): the judge's replays stepped again from their starts with their commands, timed, and the steps the
+    records logged (the student's own run of the same commands) counted at the same mean time per step."""
+    elapsed, steps = 0.0, 0
+    for rep in physics.replays:
+        model, data = rep.model, copy.copy(rep.start)
+        start = time.perf_counter()
+        for row in rep.rows:
+            data.ctrl[:] = row
+            mujoco.mj_step(model, data)
+        elapsed += time.perf_counter() - start
+        steps += len(rep.rows)
+    per_step = elapsed / steps if steps else 0.0
+    return per_step * (physics.logged + steps) / physics.submissions
+
+
 class _LocalCluster:
     """``dask scheduler`` and ``workers`` one-thread ``dask worker`` processes on 127.0.0.1 (started untimed)."""
 
@@ -285,11 +377,12 @@ def bench_grading(repeat: int, size: int, assignment_id: str = "lab07_01", dask:
     """Seconds per submission of one class of ``assignment_id``: plain (in-kernel) nbgrader, the sandboxed nbgrader
     autograde, and ours; with ``dask``, ours through a localhost Dask cluster too, at as many workers as the local
     pool (``dask_overhead``: its seconds per submission over the local pool's)."""
-    plain, sandboxed, ours, identical, on_dask = [], [], [], True, []
+    plain, sandboxed, ours, identical, on_dask, raw = [], [], [], True, [], []
     plain_in_kernel, sandboxed_in_kernel = True, False
     with tempfile.TemporaryDirectory(prefix="grasplab-bench-") as tmp:
         submissions = Path(tmp) / "class"
         names = _class(submissions, size, assignment_id)
+        physics = physics_of(submissions, assignment_id)
         for i in range(repeat):
             t_plain, s_plain, k_plain = _nbgrader_autograde(submissions, Path(tmp) / f"plain{i}", assignment_id,
                                                             in_kernel=True)
@@ -307,12 +400,14 @@ def bench_grading(repeat: int, size: int, assignment_id: str = "lab07_01", dask:
                     cluster.close()
                 on_dask.append(t_dask / len(names))
                 identical &= s_dask == s_ours
+            raw.append(raw_physics_s(physics))
             plain.append(t_plain / len(names))
             sandboxed.append(t_boxed / len(names))
             ours.append(t_ours / len(names))
             identical &= s_plain == s_ours == s_boxed and sorted(s_plain) == sorted(names)
     speedups = [p / o for p, o in zip(plain, ours, strict=True)]
     vs_sandboxed = [b / o for b, o in zip(sandboxed, ours, strict=True)]
+    ratios = [o / r for o, r in zip(ours, raw, strict=True)]
     extra = {}
     if dask:
         overhead = [d / o for d, o in zip(on_dask, ours, strict=True)]
@@ -328,7 +423,11 @@ def bench_grading(repeat: int, size: int, assignment_id: str = "lab07_01", dask:
             "plain_nbgrader_s_per_submission_spread": spread(plain),
             "sandboxed_nbgrader_s_per_submission_spread": spread(sandboxed),
             "ours_s_per_submission_spread": spread(ours), "speedup_spread": spread(speedups),
-            "speedup_vs_sandboxed_nbgrader_spread": spread(vs_sandboxed)}
+            "speedup_vs_sandboxed_nbgrader_spread": spread(vs_sandboxed),
+            "physics_ratio": statistics.median(ratios), "raw_physics_s_per_submission": statistics.median(raw),
+            "logged_steps_per_submission": physics.logged_steps,
+            "replayed_steps_per_submission": physics.replayed_steps, "physics_ratio_spread": spread(ratios),
+            "raw_physics_s_per_submission_spread": spread(raw)}
 
 
 # -- sweep -----------------------------------------------------------------------------------

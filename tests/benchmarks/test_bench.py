@@ -7,6 +7,7 @@ full run, reported with min, median and max.
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 
@@ -14,16 +15,17 @@ import pytest
 
 from helpers import REPO
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(1500)]  # the bench itself is bounded at 1200 s below
 
 KEYS = {
     "pick": {"raw_step_us", "trial_us_per_step", "overhead_ratio"},
     "render": {"osmesa_ms_per_frame_640x480", "egl_ms_per_frame_640x480"},
     "grading": {"plain_nbgrader_s_per_submission", "sandboxed_nbgrader_s_per_submission", "ours_s_per_submission",
                 "speedup", "speedup_vs_sandboxed_nbgrader", "identical_scores", "dask_s_per_submission",
-                "dask_overhead"},
+                "dask_overhead", "physics_ratio"},
     "grading_extensions": {"plain_nbgrader_s_per_submission", "sandboxed_nbgrader_s_per_submission",
-                           "ours_s_per_submission", "speedup", "speedup_vs_sandboxed_nbgrader", "identical_scores"},
+                           "ours_s_per_submission", "speedup", "speedup_vs_sandboxed_nbgrader", "identical_scores",
+                           "physics_ratio"},
     "sweep": {"trials", "trials_per_s"},
     "notebook": {"reference_exec_s", "import_s"},
 }
@@ -64,6 +66,10 @@ def test_values_are_sane(report):
             grading["plain_nbgrader_s_per_submission"] / grading["ours_s_per_submission"], rel=1e-9)
         assert grading["speedup_vs_sandboxed_nbgrader"] == pytest.approx(
             grading["sandboxed_nbgrader_s_per_submission"] / grading["ours_s_per_submission"], rel=1e-9)
+        assert math.isfinite(grading["physics_ratio"]) and grading["physics_ratio"] > 0, section
+        assert grading["physics_ratio"] == pytest.approx(
+            grading["ours_s_per_submission"] / grading["raw_physics_s_per_submission"], rel=1e-9)
+        assert grading["logged_steps_per_submission"] > 0 and grading["replayed_steps_per_submission"] > 0, section
     sweep = data["sweep"]
     assert sweep["trials"] == 8 and sweep["trials_per_s"] > 0 and sweep["success_rate"] >= 0.75
     notebook = data["notebook"]
@@ -73,4 +79,5 @@ def test_values_are_sane(report):
         data["grading"]["dask_s_per_submission"] / data["grading"]["ours_s_per_submission"], rel=1e-9)
     assert "grading.dask_overhead " in table
     assert "grading_extensions.speedup " in table
+    assert "grading.physics_ratio " in table and "grading_extensions.physics_ratio " in table
     assert "written to" in table
