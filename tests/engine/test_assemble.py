@@ -619,6 +619,24 @@ def test_a_second_copy_places_nothing_and_blank_or_markdown_cells_are_not_the_st
     assert found.answer == {2: 3, 4: 5} and found.changed == []
 
 
+def test_each_submitted_cell_gets_its_role_and_a_second_copy_blank_or_markdown_cell_is_dropped():
+    """Is each submitted cell given its role: a copy of an answer ANSWER and a course cell's first copy COURSE, each
+    with its course index, the student's code OWN, and a second copy of a course cell, a blank code cell and the
+    student's markdown DROP, with no course index?"""
+    nb = _handed_in()
+    nb.cells.insert(0, _toy_cell("import os\n", "mine-0"))
+    nb.cells += [copy.deepcopy(nb.cells[2]), _toy_cell("extra = 1\n", "mine-10"), _toy_cell("  \n\n", "blank"),
+                 _toy_cell("my notes", "notes", "markdown")]
+    course = assembly._course_cells(_toy_notebook(release=False), _toy_notebook(release=True))
+    lookup = assembly._lookup(course)
+    roles, changed = assembly._roles(course, nb, [assembly._claim(lookup, course, cell) for cell in nb.cells])
+    placed, role = assembly.Placed, assembly.Role
+    assert roles == [placed(role.OWN), *(placed(role.COURSE, k) for k in (0, 1)), placed(role.ANSWER, 2),
+                     placed(role.COURSE, 3), placed(role.ANSWER, 4), *(placed(role.COURSE, k) for k in (5, 6, 7)),
+                     placed(role.DROP), placed(role.OWN), placed(role.DROP), placed(role.DROP)]
+    assert changed == []
+
+
 def test_an_answer_is_found_by_its_grade_id_whatever_its_id_and_text():
     """Is a cell carrying an answer's grade id that answer, although its id is new and its text neither the stub's
     nor defines the stub's function?"""
@@ -690,6 +708,28 @@ def test_the_students_own_cells_get_ids_of_their_own_only_in_notebooks_with_ids(
 
     built = assemble(_toy(tmp_path, without_ids), nb).notebook
     assert built.cells[0].source == "import os\n" and [c.get("id") for c in built.cells] == [None] * 9
+
+
+class _CountedIds(set):
+    """Taken cell ids that count the membership checks made on them, and end a search that would never stop."""
+
+    checks = 0
+
+    def __contains__(self, item):
+        self.checks += 1
+        assert self.checks <= 10, f"still looking for a free id after {self.checks - 1} checks"
+        return super().__contains__(item)
+
+
+def test_the_search_for_a_free_id_asks_once_per_id_and_stops_at_the_first_free_one():
+    """Does the search for a student cell's id ask once about each candidate and stop at the first free one: one
+    check when ``student-4`` is free, three when ``student-3`` and ``student-3-1`` are taken?"""
+    cell = _toy_cell("x = 1\n", "mine")
+    free = _CountedIds({"student-3"})
+    assert assembly._own_cell(cell, 4, free, True)["id"] == "student-4" and free.checks == 1
+    taken = _CountedIds({"student-3", "student-3-1"})
+    assert assembly._own_cell(cell, 3, taken, True)["id"] == "student-3-2" and taken.checks == 3
+    assert set(taken) == {"student-3", "student-3-1", "student-3-2"}
 
 
 def test_an_undeclared_test_cell_is_an_error_naming_the_file_to_fix(tmp_path):
