@@ -158,6 +158,14 @@ def test_non_finite_commands_left_for_a_grader_phase_are_refused(monkeypatch, tm
     assert replay(CASE, trace).waited == {}  # without a phase after it, the NaN is never used
 
 
+def test_a_replay_keeps_the_students_steps_only_when_asked_to_watch():
+    """Is what the student's own steps looked like (``Replay.watch``) kept only by a replay asked to watch them, and
+    None for one that was not?"""
+    assert replay(CASE, _idle_trace(), {0: 5}).watch is None
+    watched = replay(CASE, _idle_trace(), {0: 5}, watch=True).watch
+    assert watched is not None and len(watched.gripper_on_table) == len(watched.gripper_pos)
+
+
 def test_an_idle_replay_counts_no_table_steps():
     """Is finger_table_steps of a replay the integer count (0 when nothing touched), never missing?"""
     rep = replay(CASE, _idle_trace(), {0: 5})
