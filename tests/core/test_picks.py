@@ -5,11 +5,11 @@ the table), the replay memo of a judging session, and the message of a pick that
 from __future__ import annotations
 
 import copy
-import re
 
 import mujoco
 import numpy as np
 import pytest
+from pick_cases import CASE, exact, honest_pick, idle_trace, pick_case
 
 from autograder.assignments.lab07_01 import reference
 from autograder.assignments.lab07_01.cases import variant_dict
@@ -25,7 +25,7 @@ from autograder.core.picks import (
     require_lift,
     watch_pick,
 )
-from autograder.core.recording import Recorder, get_state, record_picks, scene
+from autograder.core.recording import Recorder, record_picks, scene
 from autograder.core.replay import replay
 from autograder.core.verdict import Fail
 from grasplab.kinematics import quat_angle
@@ -33,34 +33,10 @@ from grasplab.scene import scene_ids
 from grasplab.sweep import LIFT_MIN, failure_mode, gripper_geoms
 from grasplab.variants import SceneVariant
 
-BOX = SceneVariant(xy=(0.5, 0.0), half_size=(0.02, 0.025, 0.03), mass=0.2, friction=1.0)
-CASE = {"variant": variant_dict(BOX)}
-
-
-def _pick_case() -> dict:
-    pre, grasp, _ = reference.generate_top_grasp(BOX.position, np.array(BOX.half_size))
-    return {"variant": variant_dict(BOX), "pre": pre.tolist(), "grasp": grasp.tolist()}
-
 
 @pytest.fixture(scope="module")
 def honest():
-    case = _pick_case()
-    return case, record_picks(reference.execute_pick, reference.GripperController, [case])
-
-
-def _idle_trace(edit=None, call=None) -> dict:
-    """A trace of no steps: its one checkpoint is the start state, changed by ``edit(model, data)``."""
-    model, data = scene(CASE)
-    initial = get_state(model, data)
-    if edit is not None:
-        edit(model, data)
-        mujoco.mj_forward(model, data)
-    return {"initial": initial, "ctrl": [],
-            "checkpoints": [{"steps": 0, "state": get_state(model, data), "call": call}]}
-
-
-def _exact(message: str) -> str:
-    return "^" + re.escape(message) + "$"
+    return honest_pick()
 
 
 def _logged(case: dict, rows: list) -> dict:
@@ -162,14 +138,14 @@ def test_a_kernel_checkpoint_claimed_after_the_hold_is_inconsistent(honest):
 
 
 def _twice_run() -> dict:
-    trace = _idle_trace()
+    trace = idle_trace()
     trace["checkpoints"].append(copy.deepcopy(trace["checkpoints"][0]))
     return {"traces": [trace]}
 
 
 def test_the_default_pick_name_is_execute_pick():
     """Without a name, do pick_outcomes and replayed_picks name the student's function execute_pick?"""
-    message = _exact("execute_pick was not run once: the evidence is inconsistent")
+    message = exact("execute_pick was not run once: the evidence is inconsistent")
     with pytest.raises(Fail, match=message):
         pick_outcomes([CASE], _twice_run())
     with pytest.raises(Fail, match=message):
@@ -178,7 +154,7 @@ def test_the_default_pick_name_is_execute_pick():
 
 def test_a_given_pick_name_reaches_the_message():
     """Does a name passed to pick_outcomes (outside a session and inside one) appear in the Fail?"""
-    message = _exact("pick_it was not run once: the evidence is inconsistent")
+    message = exact("pick_it was not run once: the evidence is inconsistent")
     with pytest.raises(Fail, match=message):
         pick_outcomes([CASE], _twice_run(), "pick_it")
     with picks_mod.session(), pytest.raises(Fail, match=message):
@@ -187,8 +163,8 @@ def test_a_given_pick_name_reaches_the_message():
 
 def test_missing_pick_evidence_has_its_message():
     """Is evidence with fewer traces than cases refused as missing, in exactly those words?"""
-    with pytest.raises(Fail, match=_exact("the pick evidence is missing or unreadable")):
-        replayed_picks([CASE, CASE], {"traces": [_idle_trace()]})
+    with pytest.raises(Fail, match=exact("the pick evidence is missing or unreadable")):
+        replayed_picks([CASE, CASE], {"traces": [idle_trace()]})
 
 
 # --- picks: the LIFT_MIN boundary of a replayed pick --------------------------------------------------------
@@ -206,7 +182,7 @@ def _lifted_by(monkeypatch, rise_of):
 
     monkeypatch.setattr(picks_mod, "replay", fake)
     monkeypatch.setattr(picks_mod, "watch_pick", lambda case, rep: PickWatch(0.125, 7, False))
-    (outcome,) = replayed_picks([CASE], {"traces": [_idle_trace(call={"ok": True, "value": True})]})
+    (outcome,) = replayed_picks([CASE], {"traces": [idle_trace(call={"ok": True, "value": True})]})
     return outcome
 
 
@@ -246,7 +222,7 @@ def test_both_pads_means_each_presses_more_than_a_tenth_of_a_newton(monkeypatch,
     """Is both_pads True exactly when each pad presses with more than 0.1 N at the end of the hold?"""
     monkeypatch.setattr(picks_mod, "pad_normal_forces", lambda model, data: np.array(forces))
     idle = {**CASE, "grasp": [0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0]}
-    (outcome,) = replayed_picks([idle], {"traces": [_idle_trace(call={"ok": True, "value": None})]})
+    (outcome,) = replayed_picks([idle], {"traces": [idle_trace(call={"ok": True, "value": None})]})
     assert outcome.both_pads is both
 
 
@@ -279,7 +255,7 @@ def test_a_failed_pick_is_simulated_once_and_watched_as_a_second_simulation_woul
     """Does the judge step a pick that failed exactly once (its own steps, then the hold), with no second pass to
     find its failure mode, and does what it watched in that pass (peak, table steps, grasp reached) equal what a
     separate simulation of the same commands sees?"""
-    case = _pick_case()
+    case = pick_case()
     (trace,) = record_picks(pick, reference.GripperController, [case])["traces"]
     real, steps = replay_mod._Stepper.step, []
 
@@ -322,7 +298,7 @@ def _outcome(rise: float, variant=None, mode: str = "") -> PickOutcome:
 
 def test_require_lift_message_of_an_unknown_object():
     """For a pick that ended a hair below its start with no mode, does the message say 0.0 cm, the object, missed?"""
-    with pytest.raises(Fail, match=_exact(
+    with pytest.raises(Fail, match=exact(
             "the pick did not lift the object: it ended 0.0 cm above its start, and a pick must lift it at "
             "least 5 cm. Failure mode: missed. It never rose 1 cm. Check that the jaw closes on the box "
             "(close_gripper after reaching the grasp pose, before the lift) and that your pick then moves up.")):
@@ -353,7 +329,7 @@ def test_a_session_replays_equal_evidence_once_and_other_picks_afresh(monkeypatc
         return [f"outcome {len(replays)}"]
 
     monkeypatch.setattr(picks_mod, "replayed_picks", counted)
-    evidence = {"traces": [_idle_trace()]}
+    evidence = {"traces": [idle_trace()]}
     other = {**CASE, "grasp": [0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0]}
     with picks_mod.session():
         assert pick_outcomes([CASE], evidence) == ["outcome 1"]
@@ -365,11 +341,11 @@ def test_a_session_replays_equal_evidence_once_and_other_picks_afresh(monkeypatc
 def test_a_failed_or_unreadable_pick_call_is_named_in_its_fail():
     """Is a pick call that raised, or whose record is unreadable, failed naming the student's function: the default
     execute_pick, or the name given?"""
-    raised = {"traces": [_idle_trace(call={"ok": False, "error": "ZeroDivisionError: division by zero"})]}
-    with pytest.raises(Fail, match=_exact("execute_pick raised ZeroDivisionError: division by zero")):
+    raised = {"traces": [idle_trace(call={"ok": False, "error": "ZeroDivisionError: division by zero"})]}
+    with pytest.raises(Fail, match=exact("execute_pick raised ZeroDivisionError: division by zero")):
         replayed_picks([CASE], raised)
-    with pytest.raises(Fail, match=_exact("the evidence of pick_it is unreadable")):
-        replayed_picks([CASE], {"traces": [_idle_trace(call="junk")]}, "pick_it")
+    with pytest.raises(Fail, match=exact("the evidence of pick_it is unreadable")):
+        replayed_picks([CASE], {"traces": [idle_trace(call="junk")]}, "pick_it")
 
 
 def test_a_pick_rising_just_lift_min_keeps_its_grip_peak_and_no_failure_mode(monkeypatch):
@@ -420,7 +396,7 @@ def test_require_lift_names_a_cylinder_and_the_collisions_in_full():
     variant = {"shape": "cylinder", "half_size": [0.075, 0.075, 0.02], "mass": 0.5, "friction": 0.6}
     outcome = PickOutcome(returned=False, start_z=0.44, end_z=0.4537, min_hold_z=0.4537, both_pads=False,
                           finger_table_steps=3, n_steps=900, variant=variant, mode="collided", table_steps=12)
-    with pytest.raises(Fail, match=_exact(
+    with pytest.raises(Fail, match=exact(
             "my_pick did not lift the cylinder of 15.0 x 15.0 x 4.0 cm (half-sizes [0.075, 0.075, 0.02] m), 0.50 kg, "
             "friction 0.60: it ended 1.4 cm above its start, and a pick must lift it at least 5 cm. Failure mode: "
             "collided. The gripper touched the table in 12 simulation steps before your pick returned. Check the "
@@ -433,7 +409,7 @@ def test_require_lift_says_how_high_a_slipped_object_rose():
     """Does the message of a slipped pick say how high the object rose (2.34 cm: 2.3 cm), word for word?"""
     outcome = PickOutcome(returned=True, start_z=0.0, end_z=0.002, min_hold_z=0.0, both_pads=False,
                           finger_table_steps=0, n_steps=900, mode="slipped", peak_rise=0.0234)
-    with pytest.raises(Fail, match=_exact(
+    with pytest.raises(Fail, match=exact(
             "the pick did not lift the object: it ended 0.2 cm above its start, and a pick must lift it at least 5 "
             "cm. Failure mode: slipped. It rose 2.3 cm and then slid out of the jaw. Compare your grip force with m g "
             "/ (2 mu) for this box (two pads, each holding by friction), and keep the jaw closed until the pick "
@@ -463,14 +439,14 @@ def test_a_session_remembers_a_failed_replay_and_fails_it_again_unreplayed(monke
         raise Fail(f"{name} failed ({len(replays)})")
 
     monkeypatch.setattr(picks_mod, "replayed_picks", failing)
-    evidence = {"traces": [_idle_trace()]}
+    evidence = {"traces": [idle_trace()]}
     with picks_mod.session():
         for _ in range(2):
-            with pytest.raises(Fail, match=_exact("execute_pick failed (1)")):
+            with pytest.raises(Fail, match=exact("execute_pick failed (1)")):
                 pick_outcomes([CASE], evidence)
     assert replays == ["execute_pick"]
     for count in (2, 3):
-        with pytest.raises(Fail, match=_exact(f"execute_pick failed ({count})")):
+        with pytest.raises(Fail, match=exact(f"execute_pick failed ({count})")):
             pick_outcomes([CASE], evidence)
 
 
@@ -484,7 +460,7 @@ def test_a_session_forgets_its_replays_when_it_ends_and_an_inner_one_keeps_its_o
         return [f"outcome {len(replays)}"]
 
     monkeypatch.setattr(picks_mod, "replayed_picks", counted)
-    evidence = {"traces": [_idle_trace()]}
+    evidence = {"traces": [idle_trace()]}
     with picks_mod.session():
         assert pick_outcomes([CASE], evidence) == ["outcome 1"]
         with picks_mod.session():
@@ -500,7 +476,7 @@ def test_require_lift_of_a_pick_that_never_reached_the_grasp_says_so_in_full():
     (0.3 cm) and the advice about move_to_pose, word for word?"""
     outcome = PickOutcome(returned=False, start_z=0.43, end_z=0.433, min_hold_z=0.43, both_pads=False,
                           finger_table_steps=0, n_steps=900, mode="did not converge")
-    with pytest.raises(Fail, match=_exact(
+    with pytest.raises(Fail, match=exact(
             "the pick did not lift the object: it ended 0.3 cm above its start, and a pick must lift it at least 5 "
             "cm. Failure mode: did not converge. gripper_base never came within 5 mm of the grasp pose, so a "
             "move_to_pose of your pick did not converge and most likely returned False (the grader sees the arm, not "
