@@ -147,8 +147,8 @@ def _make_folders(run_dir: Path) -> tuple[Path, Path, Path]:
     The kernel runs as another user: it may pass through ``run_dir`` and the channel's folder, and write in
     ``work`` (which also holds the connection file and the kernel's ipc sockets: the sandbox binds it).
     """
-    work, box, channel_dir, runtime = (run_dir / n for n in ("work", "harness", "channel", "runtime"))
-    for d in (work, box, channel_dir, runtime):
+    work, box, channel_dir = (run_dir / n for n in ("work", "harness", "channel"))
+    for d in (work, box, channel_dir):
         d.mkdir()
     os.chmod(run_dir, 0o711)
     os.chmod(work, 0o777)
