@@ -3,6 +3,7 @@
 #   make test   run the whole test suite (make test-fast skips notebooks and nbgrader runs)
 # make test-range runs the reference and the measured claims on the other end of the MuJoCo range (scripts/range.sh);
 # make upgrade re-locks, re-runs both ends and says what moved (scripts/upgrade.sh)
+# make release regenerates release/ (scripts/release.sh); make course registers the assignments in the gradebook
 export MUJOCO_GL := osmesa
 PYTHON ?= .venv/bin/python
 export PATH := $(CURDIR)/.venv/bin:$(PATH)
@@ -10,7 +11,7 @@ export PATH := $(CURDIR)/.venv/bin:$(PATH)
 # go out in the collected order (conftest.LONG_FILES first), not largest-first as xdist would
 PARALLEL ?= -n auto --dist loadfile --no-loadscope-reorder
 
-.PHONY: setup demo test test-fast test-range upgrade release
+.PHONY: setup demo test test-fast test-range upgrade release course
 
 .setup-done: environment.lock pyproject.toml scripts/setup.sh
 	./scripts/setup.sh
@@ -34,3 +35,6 @@ upgrade: .setup-done
 
 release: .setup-done
 	./scripts/release.sh
+
+course: .setup-done
+	$(PYTHON) -m autograder setup-course

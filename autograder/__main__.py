@@ -11,6 +11,8 @@
                                               per-criterion histogram of OUT/grades.csv, printed and saved as PNG
     python -m autograder export OUT --format canvas|moodle|csv [--roster FILE] [--to FILE]
                                               grades.csv as an LMS gradebook import file
+    python -m autograder setup-course [--course DIR]
+                                              register every assignment in the course's gradebook (safe to repeat)
     python -m autograder suggest-quality ASSIGNMENT [--course DIR]
                                               suggest Code Quality in the gradebook after nbgrader autograde
 
@@ -106,6 +108,28 @@ def suggest_quality(assignment: Assignment, root: Path) -> int:
         kept = f" (kept the instructor's {grade.points:g})" if grade.kept else ""
         print(f"{student}: Code Quality suggested {grade.suggested:g} / {out_of:g}{kept}")
     return 0
+
+
+def setup_course(root: Path) -> int:
+    """Register every declared assignment in the gradebook of ``root`` (nothing else changes); print what was done.
+
+    Safe to repeat. The committed release is never regenerated (:func:`autograder.engine.course.register`).
+    Returns 1 if an assignment could not be registered (the others still are), else 0.
+    """
+    from autograder.engine import course  # nbgrader: imported only where it is used
+
+    status = 0
+    for assignment_id in registry.ids():
+        try:
+            done = course.register(root, registry.get(assignment_id))
+        except (course.CourseSetupError, course.NbgraderFailed) as exc:
+            log.error("%s", exc)
+            status = 1
+            continue
+        print(f"{done.assignment}: {done.status}, {len(done.grade_cells)} graded cells worth {done.points:g} points, "
+              f"{done.submissions} submission(s) kept")
+    print(f"gradebook: {root / 'gradebook.db'} (release/ not regenerated: make release does that)")
+    return status
 
 
 def run_like_a_student(assignment: Assignment, nb, *, scale: str = "0.5"):
@@ -219,6 +243,10 @@ def _parser() -> argparse.ArgumentParser:
                          help="grade on this Dask cluster instead of local processes (see the README)")
     p_grade.add_argument("--cluster", choices=("slurm",), default=None,
                          help="start Dask workers through dask-jobqueue (--workers of them)")
+    p_setup = command("setup-course", help="register every assignment in the course's gradebook (safe to repeat)")
+    p_setup.add_argument("--course", type=Path, default=_default_course() or REPO,
+                         help="the nbgrader course folder (default: $GRASPLAB_COURSE_ROOT, else this folder, where "
+                              "nbgrader autograde keeps its gradebook)")
     p_quality = command("suggest-quality", help="suggest Code Quality scores in the gradebook (after autograde)")
     p_quality.add_argument("assignment", choices=known)
     p_quality.add_argument("--course", type=Path, default=_default_course() or REPO,
@@ -240,6 +268,8 @@ def main(argv: list[str] | None = None) -> int:
     _tools_on_path()
     args = _parser().parse_args(argv)
     logs.configure(args.log_level)
+    if args.command == "setup-course":
+        return setup_course(args.course.resolve())
     if args.command == "suggest-quality":
         return suggest_quality(registry.get(args.assignment), args.course.resolve())
     if args.command == "export":

@@ -16,7 +16,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from nbgrader.api import Gradebook
+from nbgrader.api import Gradebook, MissingEntry
 
 from autograder.core.assignment import REPO, Assignment
 
@@ -61,6 +61,73 @@ def prepare(root: Path, assignment: Assignment) -> Path:
         nbgrader(root, "generate_assignment", assignment.id, "--force",
                  f"--CourseDirectory.release_directory={scratch}")
     return root
+
+
+class CourseSetupError(RuntimeError):
+    """The course's gradebook cannot take an assignment as its source notebook now is; the message says what to do."""
+
+
+@dataclass(frozen=True)
+class Registration:
+    """What setting up the course did for one assignment.
+
+    Attributes:
+        assignment: the assignment id.
+        status: 'registered' (it was not in the gradebook), 'updated' (its graded cells changed) or 'unchanged'.
+        grade_cells: grade id -> max points of its graded cells (autograded, and hand-graded task cells), as the
+            gradebook holds them now.
+        submissions: how many submissions of it the gradebook holds (setting up never removes one).
+    """
+
+    assignment: str
+    status: str
+    grade_cells: dict[str, float]
+    submissions: int
+
+    @property
+    def points(self) -> float:
+        return sum(self.grade_cells.values())
+
+
+def _registered(root: Path, assignment: Assignment) -> tuple[dict[str, float], int] | None:
+    """(grade id -> max points, submissions) of ``assignment`` in the gradebook of ``root``; None if it is absent."""
+    if not (root / "gradebook.db").exists():
+        return None
+    with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
+        try:
+            notebook = gb.find_notebook(assignment.notebook_id, assignment.id)
+        except MissingEntry:
+            return None
+        return ({c.name: float(c.max_score) for c in (*notebook.grade_cells, *notebook.task_cells)},
+                len(gb.find_assignment(assignment.id).submissions))
+
+
+def register(root: Path, assignment: Assignment) -> Registration:
+    """Put ``assignment`` into the gradebook of ``root`` as its source notebook is, without touching the release.
+
+    nbgrader's ``generate_assignment`` runs with the release directory in a scratch folder (:func:`prepare`), so the
+    committed ``release/`` is neither rewritten nor removed, whatever happens. Safe to repeat: an assignment whose
+    graded cells are unchanged stays as it is, its submissions and grades included. nbgrader keeps the cells of an
+    assignment that has submissions; when the source's cells differ from those, :class:`CourseSetupError` says so.
+    """
+    before = _registered(root, assignment)
+    try:
+        prepare(root, assignment)
+    except NbgraderFailed as exc:
+        if before is not None and before[1] and "submissions associated with" in str(exc):
+            raise CourseSetupError(
+                f"{assignment.id}: the gradebook {root / 'gradebook.db'} holds {before[1]} submission(s) of an earlier "
+                f"version of {assignment.notebook}, whose graded cells differ from "
+                f"notebooks/{assignment.id}/{assignment.notebook}; nbgrader keeps an assignment's cells once it has "
+                "submissions. Grade those submissions with the version they were made for, or set the new version "
+                "up in a course folder of its own: python -m autograder setup-course --course NEW_FOLDER") from exc
+        raise
+    after = _registered(root, assignment)
+    if after is None:
+        raise CourseSetupError(f"{assignment.id}: nbgrader generate_assignment ran, but {root / 'gradebook.db'} has "
+                               f"no notebook {assignment.notebook_id!r}; check nbgrader_config.py's course settings")
+    status = "registered" if before is None else "unchanged" if before[0] == after[0] else "updated"
+    return Registration(assignment.id, status, after[0], after[1])
 
 
 def submit(root: Path, student: str, notebook: Path, assignment: Assignment) -> Path:

@@ -179,3 +179,111 @@ def test_a_real_nbgrader_command_acts_on_the_course_in_root(tmp_path):
     course.nbgrader(root, "db", "student", "add", "ann", "--first-name=Ann")
     with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
         assert [(s.id, s.first_name) for s in gb.students] == [("ann", "Ann")]
+
+
+# --- setting up the course -----------------------------------------------------------------------------------------
+
+
+def _tree(folder: Path) -> dict[str, bytes]:
+    """Every file under ``folder`` by its relative path, with its bytes."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def registered(tmp_path_factory):
+    """A course folder that ``python -m autograder setup-course`` set up from nothing: (root, its output, the
+    repository's release/ before the command)."""
+    root = tmp_path_factory.mktemp("setup") / "course"
+    release = _tree(REPO / "release")
+    proc = subprocess.run([sys.executable, "-m", "autograder", "setup-course", "--course", str(root)], cwd=REPO,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    return root, proc.stdout, release
+
+
+@pytest.mark.slow
+def test_setup_course_registers_every_assignment_and_leaves_the_release_alone(registered):
+    """Does setup-course put each declared assignment into a new course's gradebook with exactly its declared graded
+    cells and Code Quality task, say so per assignment, and leave the committed release/ byte for byte as it was?"""
+    from autograder.core import registry
+
+    root, out, release = registered
+    for assignment_id in registry.ids():
+        assignment = registry.get(assignment_id)
+        done = course._registered(root, assignment)
+        assert done is not None, f"{assignment_id} is not in the gradebook"
+        cells, submissions = done
+        declared = {c.grade_id for c in assignment.cells} | ({assignment.quality_cell} - {None})
+        assert set(cells) == declared and submissions == 0
+        assert sum(cells.values()) == sum(c.points for c in assignment.criteria)
+        assert f"{assignment_id}: registered, {len(declared)} graded cells" in out
+    assert _tree(REPO / "release") == release
+
+
+@pytest.mark.slow
+def test_setup_course_again_changes_nothing_and_keeps_submissions_and_grades(registered):
+    """Run again on a course that has a graded submission, does setup-course report every assignment unchanged and
+    keep the submission and its score?"""
+    from autograder.core import registry
+
+    root, _, _ = registered
+    lab = registry.get("lab07_01")
+    grade_id = lab.cells[0].grade_id
+    with warnings.catch_warnings(), Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
+        warnings.simplefilter("ignore", SAWarning)
+        gb.add_student("ann")
+        gb.add_submission(lab.id, "ann")
+        gb.find_grade(grade_id, lab.notebook_id, lab.id, "ann").auto_score = 3.0
+        gb.db.commit()
+    out = subprocess.run([sys.executable, "-m", "autograder", "setup-course", "--course", str(root)], cwd=REPO,
+                         capture_output=True, text=True, check=True).stdout
+    assert out.count(": unchanged,") == len(registry.ids()), out
+    assert "lab07_01: unchanged, " in out and "1 submission(s) kept" in out
+    with Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
+        assert gb.find_grade(grade_id, lab.notebook_id, lab.id, "ann").auto_score == 3.0
+
+
+@pytest.mark.slow
+def test_setup_course_refuses_cells_that_differ_from_a_submitted_version_and_says_what_to_do(tmp_path):
+    """When the gradebook holds a submission of a version with another graded cell, does register() raise a
+    CourseSetupError that names the assignment, the submissions and both ways out, leaving the gradebook's cells and
+    the submission as they were?"""
+    from autograder.core import registry
+
+    lab = registry.get("lab07_01")
+    root = tmp_path / "course"
+    course.register(root, lab)
+    with warnings.catch_warnings(), Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
+        warnings.simplefilter("ignore", SAWarning)
+        gb.add_grade_cell("retired_cell", lab.notebook_id, lab.id, max_score=5, cell_type="code")
+        gb.add_student("ann")
+        gb.add_submission(lab.id, "ann")
+        gb.db.commit()
+    before = course._registered(root, lab)
+    with pytest.raises(course.CourseSetupError) as info:
+        course.register(root, lab)
+    message = str(info.value)
+    assert message.startswith("lab07_01: the gradebook ") and "holds 1 submission(s) of an earlier version" in message
+    assert "Grade those submissions with the version they were made for" in message
+    assert "python -m autograder setup-course --course NEW_FOLDER" in message
+    assert course._registered(root, lab) == before and "retired_cell" in before[0]
+
+
+@pytest.mark.slow
+def test_nbgrader_autograde_needs_the_setup_and_then_grades(tmp_path):
+    """Is nbgrader autograde refused with nbgrader's 'No assignment with ID' in a course nobody set up, and does it
+    grade a submission (the blank release: 0 of 90) once register() has run, with release/ untouched?"""
+    from autograder.core import registry
+
+    lab = registry.get("lab07_01")
+    root = tmp_path / "course"
+    root.mkdir()
+    course.submit(root, "ann", lab.release, lab)
+    with pytest.raises(course.NbgraderFailed, match="No assignment with ID 'lab07_01' exists"):
+        course.nbgrader(root, "autograde", lab.id)
+    release = _tree(REPO / "release")
+    course.register(root, lab)
+    course.nbgrader(root, "autograde", lab.id, "--create")
+    assert course.scores(root, lab)["ann"].autograded == 0
+    assert (root / "autograded" / "ann" / lab.id / lab.notebook).is_file()
+    assert _tree(REPO / "release") == release
