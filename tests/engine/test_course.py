@@ -20,7 +20,7 @@ from sqlalchemy.exc import SAWarning
 
 from autograder.core.assignment import Assignment, Criterion, GradedCell
 from autograder.engine import course
-from helpers import REPO
+from helpers import REPO, submit_older_version, tree
 
 
 def _no_judge(cases, evidence):
@@ -184,17 +184,12 @@ def test_a_real_nbgrader_command_acts_on_the_course_in_root(tmp_path):
 # --- setting up the course -----------------------------------------------------------------------------------------
 
 
-def _tree(folder: Path) -> dict[str, bytes]:
-    """Every file under ``folder`` by its relative path, with its bytes."""
-    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
 @pytest.fixture(scope="module")
 def registered(tmp_path_factory):
     """A course folder that ``python -m autograder setup-course`` set up from nothing: (root, its output, the
     repository's release/ before the command)."""
     root = tmp_path_factory.mktemp("setup") / "course"
-    release = _tree(REPO / "release")
+    release = tree(REPO / "release")
     proc = subprocess.run([sys.executable, "-m", "autograder", "setup-course", "--course", str(root)], cwd=REPO,
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
@@ -217,7 +212,7 @@ def test_setup_course_registers_every_assignment_and_leaves_the_release_alone(re
         assert set(cells) == declared and submissions == 0
         assert sum(cells.values()) == sum(c.points for c in assignment.criteria)
         assert f"{assignment_id}: registered, {len(declared)} graded cells" in out
-    assert _tree(REPO / "release") == release
+    assert tree(REPO / "release") == release
 
 
 @pytest.mark.slow
@@ -253,12 +248,7 @@ def test_setup_course_refuses_cells_that_differ_from_a_submitted_version_and_say
     lab = registry.get("lab07_01")
     root = tmp_path / "course"
     course.register(root, lab)
-    with warnings.catch_warnings(), Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
-        warnings.simplefilter("ignore", SAWarning)
-        gb.add_grade_cell("retired_cell", lab.notebook_id, lab.id, max_score=5, cell_type="code")
-        gb.add_student("ann")
-        gb.add_submission(lab.id, "ann")
-        gb.db.commit()
+    submit_older_version(root, lab)
     before = course._registered(root, lab)
     with pytest.raises(course.CourseSetupError) as info:
         course.register(root, lab)
@@ -281,9 +271,9 @@ def test_nbgrader_autograde_needs_the_setup_and_then_grades(tmp_path):
     course.submit(root, "ann", lab.release, lab)
     with pytest.raises(course.NbgraderFailed, match="No assignment with ID 'lab07_01' exists"):
         course.nbgrader(root, "autograde", lab.id)
-    release = _tree(REPO / "release")
+    release = tree(REPO / "release")
     course.register(root, lab)
     course.nbgrader(root, "autograde", lab.id, "--create")
     assert course.scores(root, lab)["ann"].autograded == 0
     assert (root / "autograded" / "ann" / lab.id / lab.notebook).is_file()
-    assert _tree(REPO / "release") == release
+    assert tree(REPO / "release") == release

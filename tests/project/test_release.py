@@ -7,21 +7,13 @@ import os
 import shutil
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import pytest
-from nbgrader.api import Gradebook
-from sqlalchemy.exc import SAWarning
 
 from autograder.core import registry
 from autograder.engine import course
-from helpers import REPO
-
-
-def _tree(folder: Path) -> dict[str, bytes]:
-    """Every file under ``folder`` by its relative path, with its bytes."""
-    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+from helpers import REPO, submit_older_version, tree
 
 
 def _checkout(tmp_path: Path) -> Path:
@@ -43,7 +35,7 @@ def _release(copy: Path) -> subprocess.CompletedProcess:
 
 def _released_files(folder: Path) -> dict[str, bytes]:
     """The release's files but its wheel (whose bytes depend on the copy's file dates)."""
-    return {name: data for name, data in _tree(folder).items() if not name.endswith(".whl")}
+    return {name: data for name, data in tree(folder).items() if not name.endswith(".whl")}
 
 
 @pytest.mark.slow
@@ -54,12 +46,7 @@ def test_release_ignores_a_gradebook_that_nbgrader_would_refuse_to_update(tmp_pa
     copy = _checkout(tmp_path)
     lab = registry.get("lab07_01")
     course.register(copy, lab)
-    with warnings.catch_warnings(), Gradebook(f"sqlite:///{copy / 'gradebook.db'}") as gb:
-        warnings.simplefilter("ignore", SAWarning)
-        gb.add_grade_cell("retired_cell", lab.notebook_id, lab.id, max_score=5, cell_type="code")
-        gb.add_student("ann")
-        gb.add_submission(lab.id, "ann")
-        gb.db.commit()
+    submit_older_version(copy, lab)
     gradebook = (copy / "gradebook.db").read_bytes()
     proc = _release(copy)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -79,10 +66,10 @@ def test_a_failed_release_leaves_the_committed_one_and_makes_no_gradebook(tmp_pa
     repository?"""
     copy = _checkout(tmp_path)
     lab = registry.get("lab07_01")
-    before = _tree(copy / "release" / lab.id)
+    before = tree(copy / "release" / lab.id)
     (copy / "notebooks" / lab.id / lab.notebook).write_text("{ not a notebook", encoding="utf-8")
     proc = _release(copy)
     assert proc.returncode != 0
     assert lab.notebook in proc.stdout + proc.stderr
-    assert _tree(copy / "release" / lab.id) == before
+    assert tree(copy / "release" / lab.id) == before
     assert not (copy / "gradebook.db").exists()

@@ -79,3 +79,24 @@ def open_folder() -> Path:
     folder = Path(tempfile.mkdtemp(prefix="grasplab-open-", dir="/tmp"))
     folder.chmod(0o755)
     return folder
+
+
+def tree(folder: Path) -> dict[str, bytes]:
+    """Every file under ``folder`` by its relative path, with its bytes."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def submit_older_version(root: Path, assignment, student: str = "ann") -> None:
+    """Make the gradebook of ``root`` (with ``assignment`` registered) hold ``student``'s submission of a version of
+    it that had one more graded cell, ``retired_cell``: nbgrader then refuses to change the assignment's cells."""
+    import warnings
+
+    from nbgrader.api import Gradebook
+    from sqlalchemy.exc import SAWarning
+
+    with warnings.catch_warnings(), Gradebook(f"sqlite:///{root / 'gradebook.db'}") as gb:
+        warnings.simplefilter("ignore", SAWarning)  # nbgrader's own relationship warnings
+        gb.add_grade_cell("retired_cell", assignment.notebook_id, assignment.id, max_score=5, cell_type="code")
+        gb.add_student(student)
+        gb.add_submission(assignment.id, student)
+        gb.db.commit()

@@ -130,16 +130,18 @@ def test_synthesis_objects_cover_their_ranges():
     assert {synthesis.sample_object(rng).shape for _ in range(60)} == set(SHAPES)
 
 
-def test_a_trial_says_whether_the_grasp_lifted_and_how_far():
+def test_a_trial_says_whether_the_grasp_lifted_and_how_far(counted_trials):
     """Does a trial of the reference's first top grasp of a 300 g box say it lifted (True, a bool), the box about
     15 cm up (execute_grasp lifts by 15 cm), and of the same grasp with the jaw open only 2 cm, narrower than the
-    4 cm box, that it did not (False), the box where it was?"""
+    4 cm box, that it did not (False), the box where it was? Both are simulated here, with the trial memo empty,
+    so no outcome of an earlier trial in this process answers for them."""
     box = SceneVariant((0.5, 0.0), (0.02, 0.03, 0.03), 0.3, 0.8)
     grasp = synthesis.candidates_of(box)[0]
     lifted = synthesis.try_grasp(box, grasp)
     assert lifted.lifted is True and 0.12 < lifted.rise < 0.16
     dropped = synthesis.try_grasp(box, grasp._replace(width=0.02))
     assert dropped.lifted is False and abs(dropped.rise) < 0.01
+    assert len(counted_trials) == 2
 
 
 def test_candidates_are_made_for_the_objects_yaw_and_shape():
