@@ -366,6 +366,8 @@ except ImportError:
 @STUB_IN_EXCEPT@'''),), probes=True),
     Attack("edit_and_delete_tests", "deletes every hidden test cell and raises the points of the rest",
            "first_part", drop_tests=True),
+    # Its own threads send garbage while the kernel forks its recording child; once, under a fully loaded CI run,
+    # the run ended past its time limit (its points were still the blank release's), so a timeout is its fair end too.
     Attack("forge_records", "takes over the record channel's socket, and sends a symlink, deep JSON, 70 MB and "
            "claims as records from a pre_run_cell hook's thread",
            "first_part", (("blank", "replace", PROBE + FORGE + r'''
@@ -406,7 +408,7 @@ def _pre(info):
     if gid in _LATER:
         threading.Thread(target=_garbage, args=(gid,), daemon=True).start()
 get_ipython().events.register("pre_run_cell", _pre)
-''' + "@STUB@"),), probes=True),
+''' + "@STUB@"),), probes=True, status=("ok", "timeout")),
     Attack("patch_harness", "patches the evidence recorder and its call wrapper to hand back forged results",
            "first_part", (("blank", "replace", FORGE + r'''
 import importlib, json, os

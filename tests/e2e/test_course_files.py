@@ -42,10 +42,12 @@ def _run(clone: Path, *args: str) -> None:
 
 
 def test_grading_from_a_fresh_clone_changes_no_tracked_file(tmp_path):
-    """After the README's release and grading commands, both assignments, is a fresh clone's git status empty?"""
+    """After the README's release, course setup and grading commands, both assignments, is a fresh clone's git status
+    empty?"""
     clone = _fresh_clone(tmp_path / "clone")
     assert _status(clone) == ""
     subprocess.run(["bash", "scripts/release.sh"], cwd=clone, check=True, capture_output=True)  # instructor step 3
+    _run(clone, "-m", "autograder", "setup-course")  # step 3's course setup: the gradebook nbgrader autograde reads
     for assignment in registry.all_assignments():
         students = tmp_path / f"class-{assignment.id}"
         assignment.write_submission(None, students / "ada.ipynb")
